@@ -1,0 +1,189 @@
+"""Global fits of the front and the flow curve, with lmfit.
+
+* :func:`fit_newtonian_front` — η from the closed-form x(t) (PHYSICS.md "Front dynamics").
+* :func:`fit_power_law_front` — K, n from the power-law front, tube included
+  (:func:`frontrheo.theory.front_position`).
+* :func:`fit_flow_curve` — K, n from the segments' τ_w against γ̇_a.
+* :func:`fit_front_exponent` — the free exponent x = A (t − t0)^m of thesis §5.3, with
+  n = m/(1 − m) when the tube is negligible (PHYSICS.md "Power-law fluid").
+
+The thesis writes the closed form with both t0 and x0; they are one degree of freedom
+together (any point of the same curve), so t0 is fixed at the first tracked time and x0
+is fitted. Fit quality is R² and the MSE [m²] of x against the fitted model, as in thesis
+Tables 6.2–6.3.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import lmfit
+import numpy as np
+
+from .kinematics import FrontTrace
+from .rheology import newtonian_viscosity
+from .theory import Channel, Tube, equivalent_tube_length, front_position
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """Best-fit parameters (SI) with standard errors and the fit's quality.
+
+    ``r_squared`` and ``mse`` (in the data's units squared, m² for x(t)) compare the data
+    with the fitted model; ``curve`` evaluates the model at new abscissae.
+    """
+
+    name: str
+    params: dict[str, float]
+    stderr: dict[str, float]
+    r_squared: float
+    mse: float
+    n_points: int
+    curve: Callable[[np.ndarray], np.ndarray] = field(repr=False, compare=False)
+
+
+def _quality(y, model) -> tuple[float, float]:
+    resid = y - model
+    ss_tot = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(resid**2)) / ss_tot if ss_tot > 0 else np.nan
+    return r2, float(np.mean(resid**2))
+
+
+def _x_weights(trace: FrontTrace) -> np.ndarray:
+    return 1.0 / np.maximum(trace.x_err, 1e-3 * np.median(trace.x_err) + 1e-12)
+
+
+def fit_newtonian_front(trace: FrontTrace, drive: float, channel: Channel,
+                        tubes: Sequence[Tube] = ()) -> FitResult:
+    """Fit η [Pa·s] and x0 [m] of the Newtonian closed form to the trace (t0 = first time)."""
+    t, x, w = trace.t, trace.x, _x_weights(trace)
+    t0 = float(t[0])
+    v_mean = (x[-1] - x[0]) / (t[-1] - t[0])
+    eta0 = float(newtonian_viscosity(v_mean, 0.5 * (x[0] + x[-1]), drive, channel, tubes))
+    params = lmfit.Parameters()
+    # fitted in mPa·s and mm so that the parameters are of order one
+    params.add("eta_mPa_s", value=eta0 * 1e3, min=eta0 * 1e3 * 1e-3)
+    params.add("x0_mm", value=x[0] * 1e3)
+
+    def model(p, tt):
+        return front_position(tt, drive, p["eta_mPa_s"] * 1e-3, 1.0, channel, tubes, p["x0_mm"] * 1e-3, t0)
+
+    out = lmfit.minimize(lambda p: (model(p, t) - x) * w, params)
+    best = out.params
+
+    def curve(tt=None):
+        return model(best, t if tt is None else np.asarray(tt, float))
+
+    eta = best["eta_mPa_s"].value * 1e-3
+    eta_err = (best["eta_mPa_s"].stderr or np.nan) * 1e-3
+    x0_err = (best["x0_mm"].stderr or np.nan) * 1e-3
+    return FitResult("newtonian front", {"eta": eta, "x0": best["x0_mm"].value * 1e-3, "t0": t0},
+                    {"eta": eta_err, "x0": x0_err, "t0": 0.0}, *_quality(x, curve()), len(x), curve)
+
+
+def fit_power_law_front(trace: FrontTrace, drive: float, channel: Channel,
+                        tubes: Sequence[Tube] = (), K0: float | None = None, n0: float = 1.0) -> FitResult:
+    """Fit K [Pa·sⁿ], n and x0 [m] of the power-law front (tube included), t0 = first time."""
+    t, x, w = trace.t, trace.x, _x_weights(trace)
+    t0 = float(t[0])
+    if K0 is None:
+        v_mean = (x[-1] - x[0]) / (t[-1] - t[0])
+        K0 = float(newtonian_viscosity(v_mean, 0.5 * (x[0] + x[-1]), drive, channel, tubes))
+    params = lmfit.Parameters()
+    params.add("logK", value=np.log(K0))
+    params.add("n", value=n0, min=0.05, max=3.0)
+    params.add("x0_mm", value=x[0] * 1e3)
+
+    def model(p, tt):
+        return front_position(tt, drive, np.exp(p["logK"]), p["n"], channel, tubes, p["x0_mm"] * 1e-3, t0)
+
+    out = lmfit.minimize(lambda p: (model(p, t) - x) * w, params)
+    best = out.params
+
+    def curve(tt=None):
+        return model(best, t if tt is None else np.asarray(tt, float))
+
+    K = float(np.exp(best["logK"].value))
+    K_err = K * (best["logK"].stderr or np.nan)
+    return FitResult("power-law front", {"K": K, "n": best["n"].value, "x0": best["x0_mm"].value * 1e-3, "t0": t0},
+                     {"K": K_err, "n": best["n"].stderr or np.nan, "x0": (best["x0_mm"].stderr or np.nan) * 1e-3,
+                      "t0": 0.0}, *_quality(x, curve()), len(x), curve)
+
+
+def fit_flow_curve(gamma_a, tau, gamma_rel_err=None, tau_rel_err=None) -> FitResult:
+    """Fit a power law τ_w = K γ̇_wⁿ with γ̇_w = γ̇_a (2n+1)/(3n) to the segments.
+
+    Residuals are in ln τ, weighted by the effective variance of both coordinates,
+    σ² = σ_τ,rel² + n² σ_γ,rel². ``mse`` is in Pa².
+    """
+    gamma_a = np.asarray(gamma_a, float)
+    tau = np.asarray(tau, float)
+    rg = np.zeros_like(tau) if gamma_rel_err is None else np.asarray(gamma_rel_err, float)
+    rt = np.zeros_like(tau) if tau_rel_err is None else np.asarray(tau_rel_err, float)
+    if len(tau) < 3:
+        raise ValueError(f"a flow curve needs at least 3 segments, got {len(tau)}")
+    slope, intercept = np.polyfit(np.log(gamma_a), np.log(tau), 1)
+    params = lmfit.Parameters()
+    params.add("n", value=float(np.clip(slope, 0.1, 2.0)), min=0.05, max=3.0)
+    params.add("logK", value=float(intercept))
+
+    def model(p, g):
+        n = p["n"].value
+        return np.exp(p["logK"].value) * ((2 * n + 1) / (3 * n) * g) ** n
+
+    def residual(p):
+        sigma = np.sqrt(rt**2 + (p["n"].value * rg) ** 2)
+        sigma = np.where(sigma > 0, sigma, 1.0)
+        return (np.log(model(p, gamma_a)) - np.log(tau)) / sigma
+
+    out = lmfit.minimize(residual, params)
+    best = out.params
+
+    def curve(g=None):
+        return model(best, gamma_a if g is None else np.asarray(g, float))
+
+    K = float(np.exp(best["logK"].value))
+    return FitResult("flow curve", {"K": K, "n": best["n"].value},
+                     {"K": K * (best["logK"].stderr or np.nan), "n": best["n"].stderr or np.nan},
+                     *_quality(tau, curve()), len(tau), curve)
+
+
+def fit_front_exponent(trace: FrontTrace, channel: Channel, tubes: Sequence[Tube] = ()) -> FitResult:
+    """Fit x = A (t − t0)^m (thesis §5.3) and report n = m/(1 − m).
+
+    n = m/(1 − m) holds for a power-law fluid when the tube is negligible; the result's
+    ``tube_share`` parameter is L_eq/(L_eq + x_mean), the tube's share of the resistance
+    at the mean position (≪ 1 for the n estimate to mean anything).
+    """
+    t, x, w = trace.t, trace.x, _x_weights(trace)
+    span = t[-1] - t[0]
+    params = lmfit.Parameters()
+    params.add("dt0", value=0.2 * span, min=1e-9 * span)  # t0 = t[0] − dt0 < first time
+    params.add("m", value=0.5, min=0.05, max=1.5)
+    params.add("logA", value=0.0)
+    s0 = (t - t[0] + 0.2 * span)
+    slope, icpt = np.polyfit(np.log(s0), np.log(np.maximum(x, 1e-9)), 1)
+    params["m"].value = float(np.clip(slope, 0.06, 1.4))
+    params["logA"].value = float(icpt)
+
+    def model(p, tt):
+        s = np.maximum(tt - t[0] + p["dt0"].value, 0.0)
+        return np.exp(p["logA"].value) * s ** p["m"].value
+
+    out = lmfit.minimize(lambda p: (model(p, t) - x) * w, params)
+    best = out.params
+
+    def curve(tt=None):
+        return model(best, t if tt is None else np.asarray(tt, float))
+
+    m, m_err = best["m"].value, best["m"].stderr or np.nan
+    n = m / (1.0 - m) if m < 1 else np.inf
+    n_err = m_err / (1.0 - m) ** 2 if m < 1 else np.nan
+    l_eq = equivalent_tube_length(channel, tubes)
+    share = l_eq / (l_eq + float(np.mean(x)))
+    return FitResult("front exponent",
+                     {"A": float(np.exp(best["logA"].value)), "m": m, "t0": t[0] - best["dt0"].value,
+                      "n": n, "tube_share": share},
+                     {"A": float(np.exp(best["logA"].value)) * (best["logA"].stderr or np.nan), "m": m_err,
+                      "t0": best["dt0"].stderr or np.nan, "n": n_err, "tube_share": 0.0},
+                     *_quality(x, curve()), len(x), curve)

@@ -1,0 +1,184 @@
+"""Synthetic filling videos of known front position (like trackpy's ``artificial``).
+
+:func:`render_frames` draws a top view of the channel: outside material, two dark wall
+lines, the dry channel, the liquid behind a curved meniscus whose *leading edge* (the
+tip, on the channel axis) is exactly the given x(t), a darker meniscus rim, optical blur,
+vignetting, static dust, optional drifting dust, lamp flicker, camera jitter and sensor
+noise. :func:`write_video` encodes the frames (MJPG AVI with a JPEG quality, MP4, a TIFF
+stack or a PNG folder) and :func:`synthesize` does both and returns the ground truth.
+
+Positions are SI (m) from the channel inlet; the frame's inlet-side edge sits at
+``Look.inlet_offset`` from the inlet. Pixel centres are at integer coordinates, so a
+front at x_px covers pixel i by clip(x_px − (i − ½), 0, 1).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Iterator
+
+import cv2
+import numpy as np
+import pandas as pd
+
+
+@dataclass(frozen=True)
+class Look:
+    """How the synthetic recording looks. Grey levels are 0–255; lengths in m unless
+    the name says px."""
+
+    width_px: int = 800
+    height_px: int = 600
+    px_per_m: float = 200e3
+    channel_width: float = 1e-3
+    inlet_offset: float = 0.0
+    direction: str = "left-to-right"  # or "right-to-left"
+    outside: float = 150.0
+    dry: float = 200.0
+    liquid: float = 120.0
+    wall: float = 60.0
+    wall_px: float = 4.0
+    meniscus_depth: float = 60e-6  # tip lead over the front at the side walls
+    meniscus_rim: float = 30.0  # extra darkening just behind the edge
+    blur_px: float = 1.0
+    noise: float = 4.0
+    flicker: float = 0.0  # relative amplitude of the lamp's gain
+    vignetting: float = 0.15  # relative darkening at the corners
+    dust: int = 30  # static specks
+    drifting_dust: int = 0  # specks moving through the field of view
+    dust_speed_px: float = 3.0  # px/frame of the drifting specks
+    jitter_px: float = 0.0  # rms camera shake
+    quality: int = 90  # JPEG quality of MJPG
+    seed: int = 0
+
+    def with_(self, **changes) -> "Look":
+        return replace(self, **changes)
+
+
+def render_frames(x_tip, look: Look = Look()) -> Iterator[np.ndarray]:
+    """Yield one ``uint8`` frame per front position in ``x_tip`` [m from the inlet].
+
+    A NaN or a position before the frame's edge draws a dry channel.
+    """
+    rng = np.random.default_rng(look.seed)
+    h, w = look.height_px, look.width_px
+    yc = 0.5 * (h - 1)
+    half = 0.5 * look.channel_width * look.px_per_m
+    rows = np.arange(h, dtype=np.float32)[:, None]
+    cols = np.arange(w, dtype=np.float32)[None, :]
+    inside = np.clip(half - np.abs(rows - yc) + 0.5, 0.0, 1.0)  # anti-aliased channel mask
+    static = look.outside + (look.dry - look.outside) * inside
+    wall_line = np.exp(-0.5 * ((np.abs(rows - yc) - half) / (0.5 * look.wall_px)) ** 2)
+    static = static + (look.wall - static) * wall_line
+    static = np.broadcast_to(static, (h, w)).astype(np.float32).copy()
+    _add_specks(static, rng, look.dust, h, w, rng.uniform(-60, -25, look.dust))
+    r2 = ((rows - yc) / h) ** 2 + ((cols - 0.5 * (w - 1)) / w) ** 2
+    shading = (1.0 - look.vignetting * r2 / 0.5).astype(np.float32)
+    depth_px = look.meniscus_depth * look.px_per_m
+    band = slice(max(int(np.ceil(yc - half)), 0), min(int(np.floor(yc + half)) + 1, h))
+    across = ((rows[band] - yc) / half) ** 2  # 0 on the axis, 1 at the walls
+    drift = _Drift(rng, look, h, w)
+    for k, x in enumerate(np.asarray(x_tip, float)):
+        img = static.copy()
+        tip_px = (x - look.inlet_offset) * look.px_per_m if np.isfinite(x) else -np.inf
+        if tip_px > -depth_px - 2:
+            edge = tip_px - depth_px * across  # front position of each row, px
+            cover = np.clip(edge - (cols - 0.5), 0.0, 1.0)
+            rim = look.meniscus_rim * cover * np.exp(-0.5 * ((edge - cols - 2.0) / 1.2) ** 2)
+            img[band] += (look.liquid - look.dry) * cover - rim
+        drift.draw(img, k, tip_px)
+        img *= shading
+        if look.jitter_px > 0:
+            dx, dy = rng.normal(0.0, look.jitter_px, 2)
+            img = cv2.warpAffine(img, np.float32([[1, 0, dx], [0, 1, dy]]), (w, h), borderMode=cv2.BORDER_REFLECT)
+        if look.blur_px > 0:
+            img = cv2.GaussianBlur(img, (0, 0), look.blur_px)
+        if look.flicker > 0:
+            img *= 1.0 + look.flicker * np.sin(2.0 * np.pi * 0.37 * k + 1.0)
+        img += look.noise * rng.standard_normal(img.shape, dtype=np.float32)
+        frame = np.clip(img + 0.5, 0, 255).astype(np.uint8)
+        yield frame[:, ::-1].copy() if look.direction == "right-to-left" else frame
+
+
+class _Drift:
+    """Dark specks drifting along the channel ahead of the front (airborne debris)."""
+
+    def __init__(self, rng, look: Look, h: int, w: int):
+        half = 0.5 * look.channel_width * look.px_per_m
+        n = look.drifting_dust
+        self.x0 = rng.uniform(0, w, n)
+        self.y = rng.uniform(0.5 * (h - 1) - 0.8 * half, 0.5 * (h - 1) + 0.8 * half, n)
+        self.v = rng.uniform(0.3, 1.0, n) * look.dust_speed_px * rng.choice([-1, 1], n)
+        self.amp = rng.uniform(-70, -40, n)
+        self.w = w
+
+    def draw(self, img, k: int, tip_px: float):
+        if not len(self.x0):
+            return
+        x = (self.x0 + self.v * k) % self.w
+        ahead = x > tip_px + 3  # debris is in the air, not in the liquid
+        _add_specks(img, None, int(ahead.sum()), 0, 0, self.amp[ahead], x[ahead], self.y[ahead])
+
+
+def _add_specks(img, rng, n, h, w, amp, xs=None, ys=None):
+    if n == 0:
+        return
+    if xs is None:
+        xs, ys = rng.uniform(0, w, n), rng.uniform(0, h, n)
+    rad = 1.5
+    for x, y, a in zip(xs, ys, amp):
+        x0, x1 = int(max(x - 4, 0)), int(min(x + 5, img.shape[1]))
+        y0, y1 = int(max(y - 4, 0)), int(min(y + 5, img.shape[0]))
+        if x1 <= x0 or y1 <= y0:
+            continue
+        yy, xx = np.mgrid[y0:y1, x0:x1]
+        img[y0:y1, x0:x1] += a * np.exp(-((xx - x) ** 2 + (yy - y) ** 2) / (2 * rad**2))
+
+
+def write_video(path: str | Path, frames, fps: float, look: Look = Look()) -> Path:
+    """Encode ``frames`` to ``path``: ``.avi`` (MJPG at ``look.quality``), ``.mp4`` (mp4v),
+    ``.tif``/``.tiff`` (multi-page stack) or a path without suffix (a folder of PNGs)."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix in (".tif", ".tiff"):
+        import tifffile
+        with tifffile.TiffWriter(path) as tif:
+            for f in frames:
+                tif.write(f, contiguous=True)
+        return path
+    if suffix == "":
+        path.mkdir(parents=True, exist_ok=True)
+        for k, f in enumerate(frames):
+            cv2.imwrite(str(path / f"frame_{k:05d}.png"), f)
+        return path
+    fourcc = {".avi": "MJPG", ".mp4": "mp4v"}.get(suffix)
+    if fourcc is None:
+        raise ValueError(f"cannot write video format {suffix!r}")
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), float(fps),
+                             (look.width_px, look.height_px), False)
+    if fourcc == "MJPG":
+        writer.set(cv2.VIDEOWRITER_PROP_QUALITY, float(look.quality))
+    try:
+        for f in frames:
+            writer.write(f)
+    finally:
+        writer.release()
+    return path
+
+
+def synthesize(path: str | Path, t, x_tip, look: Look = Look(), fps: float | None = None) -> pd.DataFrame:
+    """Render and write a video of the front ``x_tip(t)`` [m] and return its ground truth.
+
+    ``t`` are the frame times [s], evenly spaced; ``fps`` defaults to 1/Δt. The returned
+    table has ``frame``, ``t_s``, ``x_mm`` (NaN while the front is out of view) and
+    ``x_px`` (from the frame's inlet-side edge).
+    """
+    t = np.asarray(t, float)
+    x_tip = np.asarray(x_tip, float)
+    fps = fps or 1.0 / float(np.median(np.diff(t)))
+    write_video(path, render_frames(x_tip, look), fps, look)
+    x_px = (x_tip - look.inlet_offset) * look.px_per_m
+    visible = (x_px >= 0) & (x_px <= look.width_px - 1)
+    return pd.DataFrame({"frame": np.arange(len(t)), "t_s": t,
+                         "x_mm": np.where(visible, x_tip * 1e3, np.nan),
+                         "x_px": np.where(visible, x_px, np.nan)})

@@ -1,0 +1,215 @@
+"""Lumped theory of a liquid front filling a rectangular microchannel through a tube.
+
+Pure functions of SI floats (or numpy arrays). Equations are those of
+``shared/reference/PHYSICS.md`` (sections "Rectangular channel and tube resistances",
+"Front dynamics", "Power-law fluid", "Washburn"), not the thesis' printed forms.
+
+Conventions
+-----------
+* ``x`` is the front position measured from the channel inlet, ``U = dx/dt`` the mean
+  velocity of the liquid column in the channel, ``Q = w b U``.
+* ``drive`` is the total driving pressure ``ΔP + p_c`` (inlet gauge pressure plus the
+  signed capillary pressure of :func:`capillary_pressure`).
+* A fluid is a power law ``τ = K γ̇ⁿ``; a Newtonian fluid is ``K = η, n = 1``.
+* Channel flow of a power-law fluid uses the slit law with the exact Newtonian side-wall
+  factor f(α) folded into the stress (thesis Eq. 2.39, PHYSICS.md "Stress"): exact for
+  n = 1 and for α → 0, an approximation for a shear-thinning fluid in a finite-width
+  channel (there is no closed form there, PHYSICS.md).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .errors import SetupError
+
+
+@dataclass(frozen=True)
+class Channel:
+    """Straight rectangular channel: ``height`` b and ``width`` w in m (b ≤ w is not
+    required; α is always the smaller over the larger side)."""
+
+    height: float
+    width: float
+
+    def __post_init__(self):
+        for name in ("height", "width"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise SetupError(f"channel {name} must be positive, got {value!r} m")
+
+    @property
+    def alpha(self) -> float:
+        """Aspect ratio α = min(b, w)/max(b, w) ≤ 1."""
+        return min(self.height, self.width) / max(self.height, self.width)
+
+    @property
+    def f(self) -> float:
+        """Aspect-ratio factor f(α) of :func:`aspect_factor`."""
+        return aspect_factor(self.alpha)
+
+
+@dataclass(frozen=True)
+class Tube:
+    """One inlet tube segment: ``length`` L and inner ``radius`` r in m."""
+
+    length: float
+    radius: float
+
+    def __post_init__(self):
+        if not (np.isfinite(self.length) and self.length >= 0):
+            raise SetupError(f"tube length must be ≥ 0, got {self.length!r} m")
+        if not (np.isfinite(self.radius) and self.radius > 0):
+            raise SetupError(f"tube radius must be positive, got {self.radius!r} m")
+
+
+def aspect_factor(alpha: float, terms: int = 50) -> float:
+    """Exact aspect-ratio factor of laminar flow in a rectangular duct.
+
+    f(α) = 1 − (192 α / π⁵) Σ_{k odd} tanh(kπ/(2α)) / k⁵   (PHYSICS.md)
+
+    f(0.15) = 0.90546, f(0.30) = 0.81094, f(1) = 0.42173. The thesis' 1 − 0.63 α is within
+    0.01 % for α ≤ 0.3 and 12 % off for a square duct.
+    """
+    if not 0 < alpha <= 1:
+        raise SetupError(f"aspect ratio must be in (0, 1], got {alpha!r}")
+    k = np.arange(1, 2 * terms, 2, dtype=float)
+    return float(1.0 - 192.0 * alpha / np.pi**5 * np.sum(np.tanh(k * np.pi / (2 * alpha)) / k**5))
+
+
+def channel_resistance(eta: float, x, channel: Channel):
+    """Hydraulic resistance of a channel length ``x``: R_ch = 12 η x / (w b³ f(α)) [Pa·s/m³]."""
+    return 12.0 * eta * np.asarray(x, float) / (channel.width * channel.height**3 * channel.f)
+
+
+def tube_resistance(eta: float, tubes: Sequence[Tube]) -> float:
+    """Hydraulic resistance of the tube segments: R_tube = Σ 8 η L_i / (π r_i⁴) [Pa·s/m³]."""
+    return float(sum(8.0 * eta * t.length / (np.pi * t.radius**4) for t in tubes))
+
+
+def capillary_pressure(surface_tension: float, contact_angle: float, channel: Channel) -> float:
+    """Signed capillary pressure of the meniscus, p_c = 2 γ cos θ (1/b + 1/w) [Pa].
+
+    Positive for a wetting liquid (θ < 90°): it adds to the inlet pressure. Water in a
+    150 µm × 1 mm channel: +956 Pa at θ = 30°, −378 Pa at θ = 110°.
+    """
+    return 2.0 * surface_tension * np.cos(contact_angle) * (1.0 / channel.height + 1.0 / channel.width)
+
+
+def _coefficients(n: float, channel: Channel, tubes: Sequence[Tube]) -> tuple[float, float]:
+    """(c_t, c_ch) such that the total pressure drop is K Uⁿ (c_t + c_ch x).
+
+    Channel (slit with f folded in):  ΔP_ch = (K x / f) ((2n+1)/n · U)ⁿ (2/b)ⁿ⁺¹
+    Tube i, U_i = Q/(π r_i²):         ΔP_i  = (2 K L_i / r_i) ((3n+1)/n · U_i / r_i)ⁿ
+    Both scale with Qⁿ at the same Q, so the front ODE keeps a closed form for any n.
+    For n = 1: c_ch = 12/(b² f), c_t = 8 w b Σ L_i/(π r_i⁴) (PHYSICS.md "Front dynamics").
+    """
+    if not n > 0:
+        raise SetupError(f"flow index n must be positive, got {n!r}")
+    b, w = channel.height, channel.width
+    c_ch = ((2 * n + 1) / n) ** n * (2.0 / b) ** (n + 1) / channel.f
+    c_t = sum(
+        (2.0 * t.length / t.radius) * ((3 * n + 1) / n * w * b / (np.pi * t.radius**3)) ** n
+        for t in tubes
+    )
+    return float(c_t), float(c_ch)
+
+
+def pressure_drops(U, x, K: float, n: float, channel: Channel, tubes: Sequence[Tube]):
+    """Pressure drops (tube, channel) in Pa at column velocity ``U`` (m/s) and front ``x`` (m)."""
+    c_t, c_ch = _coefficients(n, channel, tubes)
+    scale = K * np.abs(np.asarray(U, float)) ** n
+    return scale * c_t, scale * c_ch * np.asarray(x, float)
+
+
+def front_velocity(x, drive: float, K: float, n: float, channel: Channel, tubes: Sequence[Tube]):
+    """Front velocity dx/dt = (drive / (K (c_t + c_ch x)))^(1/n) at position ``x`` [m/s]."""
+    _check_drive(drive)
+    c_t, c_ch = _coefficients(n, channel, tubes)
+    return (drive / (K * (c_t + c_ch * np.asarray(x, float)))) ** (1.0 / n)
+
+
+def front_position(t, drive: float, K: float, n: float, channel: Channel,
+                   tubes: Sequence[Tube] = (), x0: float = 0.0, t0: float = 0.0):
+    """Closed-form front position x(t) [m] of a power-law (or Newtonian, n = 1) fluid.
+
+    Integrating (c_t + c_ch x)^(1/n) dx = (drive/K)^(1/n) dt with p = 1 + 1/n:
+
+        x(t) = ([ (c_t + c_ch x0)ᵖ + p c_ch (drive/K)^(1/n) (t − t0) ]^(1/p) − c_t) / c_ch
+
+    For n = 1 this is PHYSICS.md's x(t) = [−A + sqrt((A + B x0)² + 2 B drive (t − t0)/(η b w))]/B
+    (the corrected thesis Eq. 2.37); without a tube and x0 = 0 it is
+    x = [((n+1)/n) C t]^(n/(n+1)). Times before the front could have left x = 0 give 0.
+    """
+    _check_drive(drive)
+    c_t, c_ch = _coefficients(n, channel, tubes)
+    p = 1.0 + 1.0 / n
+    base = (c_t + c_ch * x0) ** p + p * c_ch * (drive / K) ** (1.0 / n) * (np.asarray(t, float) - t0)
+    x = (np.maximum(base, c_t**p) ** (1.0 / p) - c_t) / c_ch
+    return x
+
+
+def front_time(x, drive: float, K: float, n: float, channel: Channel,
+               tubes: Sequence[Tube] = (), x0: float = 0.0, t0: float = 0.0):
+    """Inverse of :func:`front_position`: the time [s] at which the front reaches ``x``."""
+    _check_drive(drive)
+    c_t, c_ch = _coefficients(n, channel, tubes)
+    p = 1.0 + 1.0 / n
+    lhs = (c_t + c_ch * np.asarray(x, float)) ** p - (c_t + c_ch * x0) ** p
+    return t0 + lhs / (p * c_ch * (drive / K) ** (1.0 / n))
+
+
+def integrate_front(t_eval, drive: float, K: float, n: float, channel: Channel,
+                    tubes: Sequence[Tube] = (), x0: float = 0.0, t0: float = 0.0):
+    """Numerical solution of the front ODE, for checking :func:`front_position` and for
+    drives that vary in time: ``drive`` may be a callable ``drive(t)`` [Pa].
+
+    Solves dx/dt = front_velocity(x) with scipy's LSODA, starting at (t0, x0).
+    """
+    drive_at = drive if callable(drive) else (lambda _t: drive)
+
+    def rhs(t, y):
+        return [front_velocity(max(y[0], 0.0), drive_at(t), K, n, channel, tubes)]
+
+    t_eval = np.asarray(t_eval, float)
+    sol = solve_ivp(rhs, (t0, float(t_eval.max())), [x0], t_eval=t_eval, method="LSODA",
+                    rtol=1e-10, atol=1e-14)
+    if not sol.success:
+        raise RuntimeError(f"front ODE integration failed: {sol.message}")
+    return sol.y[0]
+
+
+def equivalent_tube_length(channel: Channel, tubes: Sequence[Tube]) -> float:
+    """L_eq = A/B = c_t/c_ch at n = 1 [m]: the channel length with the tube's resistance.
+
+    x² + 2 L_eq x = f b² drive t/(6 η) (x0 = 0). The tube dominates (constant velocity)
+    while x ≪ L_eq; the channel dominates (x ∝ t^½) when x ≫ L_eq.
+    """
+    c_t, c_ch = _coefficients(1.0, channel, tubes)
+    return c_t / c_ch
+
+
+def washburn_channel(t, surface_tension: float, contact_angle: float, channel: Channel, eta: float):
+    """Capillary filling of the rectangular channel with no imposed pressure or tube [m].
+
+    x² = f(α) b² p_c t / (6 η) = f(α) (1 + α) γ b cos θ t / (3 η): the parallel-plate law
+    x² = γ b cos θ t / (3 η) of PHYSICS.md with the side-wall factor f(α) and the side
+    walls' share (1 + α) of the capillary pressure (α = b/w).
+    """
+    drive = capillary_pressure(surface_tension, contact_angle, channel)
+    return front_position(t, drive, eta, 1.0, channel)
+
+
+def washburn_tube(t, surface_tension: float, contact_angle: float, radius: float, eta: float):
+    """Capillary filling of a tube: x² = γ r cos θ t / (2 η) [m] (thesis Eq. 2.53)."""
+    return np.sqrt(surface_tension * radius * np.cos(contact_angle) * np.asarray(t, float) / (2.0 * eta))
+
+
+def _check_drive(drive: float) -> None:
+    if not drive > 0:
+        raise SetupError(
+            f"driving pressure ΔP + p_c must be positive, got {drive:.4g} Pa "
+            "(the meniscus would hold the liquid back)")
