@@ -80,7 +80,7 @@ def render_frames(x_tip, look: Look = Look()) -> Iterator[np.ndarray]:
     drift = _Drift(rng, look, h, w)
     for k, x in enumerate(np.asarray(x_tip, float)):
         img = static.copy()
-        tip_px = (x - look.inlet_offset) * look.px_per_m if np.isfinite(x) else -np.inf
+        tip_px = (x - look.inlet_offset) * look.px_per_m - 0.5 if np.isfinite(x) else -np.inf  # u of the tip
         if tip_px > -depth_px - 2:
             edge = tip_px - depth_px * across  # front position of each row, px
             cover = np.clip(edge - (cols - 0.5), 0.0, 1.0)
@@ -171,14 +171,14 @@ def synthesize(path: str | Path, t, x_tip, look: Look = Look(), fps: float | Non
 
     ``t`` are the frame times [s], evenly spaced; ``fps`` defaults to 1/Δt. The returned
     table has ``frame``, ``t_s``, ``x_mm`` (NaN while the front is out of view) and
-    ``x_px`` (from the frame's inlet-side edge).
+    ``x_px`` (distance from the frame's inlet-side edge).
     """
     t = np.asarray(t, float)
     x_tip = np.asarray(x_tip, float)
     fps = fps or 1.0 / float(np.median(np.diff(t)))
     write_video(path, render_frames(x_tip, look), fps, look)
     x_px = (x_tip - look.inlet_offset) * look.px_per_m
-    visible = (x_px >= 0) & (x_px <= look.width_px - 1)
+    visible = (x_px >= 0) & (x_px <= look.width_px)
     return pd.DataFrame({"frame": np.arange(len(t)), "t_s": t,
                          "x_mm": np.where(visible, x_tip * 1e3, np.nan),
                          "x_px": np.where(visible, x_px, np.nan)})

@@ -1,0 +1,347 @@
+"""Front tracking: MOG2 background subtraction, the liquid's contour, its leading edge.
+
+The method of thesis §6.3 — MOG2 background subtraction, external contours, the largest
+one's maximum x — made robust:
+
+* work only in the channel band between the walls (:mod:`frontrheo.calibration`), and on
+  a copy binned by ``downscale`` for the coarse search;
+* shadows off; the model learns during ``warmup`` frames of the dry channel, which yield
+  no front, and is frozen afterwards, so a slow or pinned front is never absorbed;
+* lamp flicker is divided out with the grey level outside the channel;
+* the front is the foreground blob joined to the inlet side of the view (continuity
+  gating: it must overlap the wetted region of the previous frame and lie within a
+  velocity gate), so dust, bubbles and noise cannot capture it;
+* sub-pixel refinement on the full-resolution difference to the warm-up background:
+  each row's edge by the area under its normalised step (unbiased for any symmetric
+  blur), a robust parabola through the rows' edges, the leading edge at its maximum,
+  with a standard error from the fit;
+* the trace ends when the front leaves the view or is lost.
+
+Image coordinate u has pixel centres at integers; positions are returned as the
+distance in px from the frame's inlet-side edge (u = −½), along the flow.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
+
+import cv2
+import numpy as np
+from scipy.ndimage import median_filter
+
+from .calibration import ChannelBand, find_channel
+from .errors import TrackingError
+
+log = logging.getLogger(__name__)
+
+DIRECTIONS = ("auto", "left-to-right", "right-to-left")
+
+
+@dataclass(frozen=True)
+class TrackerSettings:
+    """Tuning of :func:`track_front`; the defaults suit 8-bit recordings of 100–300 px
+    across the channel."""
+
+    warmup: int = 10  # frames of dry channel that train the background model
+    history: int = 200  # MOG2 history during warm-up
+    var_threshold: float = 25.0  # MOG2 squared Mahalanobis threshold
+    downscale: int = 2  # binning of the band for the coarse search
+    refine: bool = True  # sub-pixel refinement of the leading edge
+    min_area: float = 0.004  # smallest front blob, as a fraction of the band's area
+    direction: str = "auto"
+    lost_frames: int = 10  # frames without a front after which the trace ends
+    edge_reach_px: int = 6  # half-width of each row's sub-pixel window
+    meniscus_px: int = 48  # how far a row's edge may trail the tip
+
+    def __post_init__(self):
+        if self.direction not in DIRECTIONS:
+            raise ValueError(f"direction must be one of {DIRECTIONS}, got {self.direction!r}")
+        if self.warmup < 1 or self.downscale < 1:
+            raise ValueError("warmup and downscale must be at least 1")
+
+
+@dataclass
+class Overlay:
+    """One tracked frame for a person to check: the image, the rows and their edges (u,
+    image coordinates) and the leading edge."""
+
+    frame: int
+    image: np.ndarray
+    rows: np.ndarray
+    edges: np.ndarray
+    tip_u: float
+
+
+@dataclass
+class TrackResult:
+    """Positions of the front, px from the frame's inlet-side edge, per tracked frame."""
+
+    frame: np.ndarray
+    x_px: np.ndarray
+    x_err_px: np.ndarray
+    direction: str
+    band: ChannelBand
+    frames_read: int
+    end_reason: str
+    width_px: int
+    overlay: Overlay | None = field(default=None, repr=False)
+
+
+def track_front(frames: Iterable[np.ndarray], settings: TrackerSettings = TrackerSettings(),
+                band: ChannelBand | None = None,
+                progress: Callable[[int], None] | None = None) -> TrackResult:
+    """Track the liquid front through ``frames`` (2-D uint8 arrays).
+
+    ``band`` defaults to :func:`~frontrheo.calibration.find_channel` on the first frame.
+    ``progress`` is called with each frame index. Raises
+    :class:`~frontrheo.errors.TrackingError` when no front enters the view, or when it
+    never moves.
+    """
+    tracker: _Tracker | None = None
+    k = -1
+    for k, image in enumerate(frames):
+        if tracker is None:
+            tracker = _Tracker(image, settings, band or find_channel(image))
+        if progress is not None:
+            progress(k)
+        if not tracker.step(k, image):
+            break
+    if tracker is None:
+        raise TrackingError("the recording holds no frames")
+    return tracker.result(k + 1)
+
+
+class _Tracker:
+    def __init__(self, first: np.ndarray, s: TrackerSettings, band: ChannelBand):
+        self.s = s
+        self.band = band
+        self.h_img, self.w = first.shape
+        rows = band.rows
+        self.sub_h = rows.stop - rows.start
+        ds = s.downscale
+        self.small_size = (self.w // ds, self.sub_h // ds)
+        self.mog = cv2.createBackgroundSubtractorMOG2(history=s.history, varThreshold=s.var_threshold,
+                                                      detectShadows=False)
+        self.kernel = np.ones((3, 3), np.uint8)
+        self.ref_rows = self._reference_rows(band)
+        self.ref_level = None
+        self.bg_sum = np.zeros((self.sub_h, self.w), np.float64)
+        self.bg = None
+        self.min_area = s.min_area * self.small_size[0] * self.small_size[1]
+        self.direction = None if s.direction == "auto" else s.direction
+        self.frames: list[int] = []
+        self.x: list[float] = []
+        self.err: list[float] = []
+        self.lead_s = None  # last coarse leading edge, small oriented px
+        self.v_s = 0.0  # coarse velocity, small px per frame
+        self.last_k = -1
+        self.contrast = None
+        self.end_reason = "end of recording"
+        self.overlay: Overlay | None = None
+
+    def _reference_rows(self, band: ChannelBand):
+        """Rows outside the channel (for the flicker gain), or None if there are none."""
+        if not band.found:
+            return None
+        gap = 0.1 * band.width_px + 3
+        above = np.arange(0, max(int(band.top - gap), 0))
+        below = np.arange(min(int(band.bottom + gap) + 1, self.h_img), self.h_img)
+        idx = np.concatenate([above, below])[::4]
+        return idx if idx.size >= 2 else None
+
+    def _normalised(self, image: np.ndarray) -> np.ndarray:
+        sub = image[self.band.rows]
+        if self.ref_rows is None:
+            return sub
+        level = float(image[self.ref_rows, ::8].mean())
+        if self.ref_level is None:
+            self.ref_level = level
+        gain = self.ref_level / max(level, 1e-6)
+        return sub if abs(gain - 1.0) < 2e-3 else cv2.convertScaleAbs(sub, alpha=gain)
+
+    def step(self, k: int, image: np.ndarray) -> bool:
+        """Process frame ``k``; False once the trace has ended."""
+        if image.shape != (self.h_img, self.w):
+            raise TrackingError(f"frame {k} has shape {image.shape}, the first had {(self.h_img, self.w)}")
+        sub = self._normalised(image)
+        small = cv2.resize(sub, self.small_size, interpolation=cv2.INTER_AREA) if self.s.downscale > 1 else sub
+        if k < self.s.warmup:
+            self.mog.apply(small, learningRate=-1)
+            self.bg_sum += sub
+            return True
+        if self.bg is None:
+            self.bg = (self.bg_sum / self.s.warmup).astype(np.float32)
+        mask = self.mog.apply(small, learningRate=0)
+        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, self.kernel)
+        blob = self._front_blob(mask, k)
+        if blob is None:
+            if self.lead_s is not None and k - self.last_k > self.s.lost_frames:
+                self.end_reason = f"front lost after frame {self.last_k}"
+                return False
+            return True
+        lead_s = blob
+        ds = self.s.downscale
+        coarse_u = (lead_s + 0.5) * ds - 0.5
+        if coarse_u >= self.w - 1 - (self.s.edge_reach_px + ds + 2):
+            self.end_reason = f"front left the view at frame {k}"
+            return False
+        if self.s.refine:
+            tip_u, tip_err = self._refine(sub, coarse_u, k, image)
+        else:
+            tip_u, tip_err = coarse_u, ds / np.sqrt(12.0)
+        if self.lead_s is not None:
+            self.v_s = 0.5 * self.v_s + 0.5 * (lead_s - self.lead_s) / (k - self.last_k)
+        self.lead_s, self.last_k = lead_s, k
+        self.frames.append(k)
+        self.x.append(tip_u + 0.5)
+        self.err.append(tip_err)
+        return True
+
+    def _front_blob(self, mask: np.ndarray, k: int):
+        """Leading edge (small oriented px) of the blob that is the liquid, or None."""
+        n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        if n <= 1:
+            return None
+        ws = self.small_size[0]
+        left, width, area = stats[1:, cv2.CC_STAT_LEFT], stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_AREA]
+        right = left + width - 1
+        big = area >= self.min_area
+        if self.direction is None:
+            from_left = big & (left <= 1) & (right < ws - 2)
+            from_right = big & (right >= ws - 2) & (left > 1)
+            if not (from_left.any() or from_right.any()):
+                return None
+            best_left = area[from_left].max() if from_left.any() else 0
+            best_right = area[from_right].max() if from_right.any() else 0
+            self.direction = "left-to-right" if best_left >= best_right else "right-to-left"
+            log.info("flow direction detected: %s", self.direction)
+        if self.direction == "left-to-right":
+            lead, trail = right, left
+        else:
+            lead, trail = ws - 1 - left, ws - 1 - right
+        if self.lead_s is None or len(self.x) < 3:
+            ok = big & (trail <= 1 if self.lead_s is None else trail <= self.lead_s + 2)
+        else:
+            dk = k - self.last_k
+            predicted = self.lead_s + self.v_s * dk
+            gate = 4.0 + 2.0 * abs(self.v_s) * dk
+            ok = (big & (trail <= self.lead_s + 2) & (lead >= self.lead_s - 3 - abs(self.v_s))
+                  & (lead <= predicted + gate))
+        if not ok.any():
+            return None
+        i = np.flatnonzero(ok)[np.argmax(area[ok])]
+        return float(lead[i])
+
+    def _refine(self, sub: np.ndarray, coarse_u: float, k: int, image: np.ndarray):
+        """Sub-pixel leading edge and its standard error, oriented full-res u."""
+        s = self.s
+        reach = s.edge_reach_px
+        if self.direction == "right-to-left":
+            sub, bg = sub[:, ::-1], self.bg[:, ::-1]
+        else:
+            bg = self.bg
+        contrast = self._contrast(sub, bg, coarse_u)
+        lo = int(max(coarse_u - s.meniscus_px, 0))
+        hi = int(min(coarse_u + s.downscale + reach + 2, self.w))
+        if contrast is None or hi - lo < 2 * reach + 2:
+            return coarse_u, s.downscale / np.sqrt(12.0)
+        diff = sub[:, lo:hi].astype(np.float32) - bg[:, lo:hi]
+        wet = cv2.blur(diff / contrast, (3, 1)) > 0.5
+        has = wet.any(axis=1)
+        last = diff.shape[1] - 1 - np.argmax(wet[:, ::-1], axis=1)  # last wet column per row
+        # the step's height right behind each row's own edge: shading varies along x
+        behind = np.clip(last[:, None] + np.arange(-2 * reach - 4, -reach - 1), 0, diff.shape[1] - 1)
+        local = median_filter(np.median(np.take_along_axis(diff, behind, axis=1), axis=1), size=15, mode="nearest")
+        local = np.where(np.abs(local) > 0.5 * np.abs(contrast[:, 0]), local, contrast[:, 0])
+        norm = np.clip(diff / local[:, None], 0.0, 1.0)
+        start = np.clip(last - reach, 0, norm.shape[1] - 2 * reach - 1)
+        cols = start[:, None] + np.arange(2 * reach + 1)
+        # area under the normalised step = distance from the window's start to the edge
+        edges = lo + start - 0.5 + np.take_along_axis(norm, cols, axis=1).sum(axis=1)
+        rows = np.arange(self.sub_h, dtype=float)[has]
+        tip, err, used = _parabola_tip(rows, edges[has])
+        if not np.isfinite(tip):
+            return coarse_u, s.downscale / np.sqrt(12.0)
+        self._keep_overlay(k, image, rows[used], edges[has][used], tip)
+        return tip, err
+
+    def _contrast(self, sub, bg, coarse_u: float) -> np.ndarray | None:
+        """Per-row grey-level step from dry channel to liquid, measured just behind the
+        meniscus, smoothed across rows (vignetting varies slowly) and over frames; None
+        until it can be measured."""
+        hi = int(coarse_u) - 2 * self.s.edge_reach_px - 8
+        if hi >= 10:
+            c = np.median(sub[:, hi - 10:hi].astype(np.float32) - bg[:, hi - 10:hi], axis=1)
+            c = median_filter(c, size=15, mode="nearest")
+            self.contrast = c if self.contrast is None else 0.7 * self.contrast + 0.3 * c
+        if self.contrast is None or np.median(np.abs(self.contrast)) < 2.0:
+            return None
+        sign = np.sign(np.median(self.contrast))
+        return sign * np.maximum(np.abs(self.contrast), 1.0)[:, None]
+
+    def _keep_overlay(self, k, image, rows, edges, tip):
+        """Keep the frame whose front is nearest the middle of the view."""
+        if self.overlay is not None and abs(self.overlay.tip_u - 0.5 * self.w) <= abs(tip - 0.5 * self.w):
+            return
+        to_image = (lambda u: self.w - 1 - u) if self.direction == "right-to-left" else (lambda u: u)
+        self.overlay = Overlay(k, image.copy(), rows + self.band.rows.start, to_image(edges), float(to_image(tip)))
+
+    def result(self, frames_read: int) -> TrackResult:
+        if not self.x:
+            raise TrackingError("no front found in view (is the liquid entering after the "
+                                f"first {self.s.warmup} warm-up frames, within the channel band?)")
+        x = np.asarray(self.x)
+        if np.ptp(x) < 3.0:
+            raise TrackingError(f"the front never moves (stays within {np.ptp(x):.1f} px over {len(x)} frames)")
+        return TrackResult(np.asarray(self.frames), x, _with_scatter(self.frames, x, np.asarray(self.err)),
+                           self.direction, self.band, frames_read, self.end_reason, self.w, self.overlay)
+
+
+def _with_scatter(frames, x: np.ndarray, err: np.ndarray) -> np.ndarray:
+    """Position errors no smaller than the trace's own frame-to-frame scatter.
+
+    The fit's standard error assumes independent rows; blur and compression correlate
+    them. The scatter is estimated from second differences of consecutive frames,
+    σ = 1.4826 MAD(x[i+1] − 2x[i] + x[i−1]) / √6, which a smooth motion leaves at zero.
+    """
+    frames = np.asarray(frames)
+    run = np.flatnonzero((np.diff(frames[:-1]) == 1) & (np.diff(frames[1:]) == 1))
+    if run.size < 5:
+        return err
+    d2 = x[run + 2] - 2 * x[run + 1] + x[run]
+    scatter = 1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0)
+    return np.maximum(err, scatter)
+
+
+def _parabola_tip(rows: np.ndarray, edges: np.ndarray, passes: int = 3):
+    """Maximum of a robust parabola edge(row) over the rows, with its standard error.
+
+    Returns (tip, stderr, mask of the rows used); (nan, nan, mask) with too few rows.
+    """
+    used = np.ones(rows.size, bool)
+    if rows.size < 8:
+        return np.nan, np.nan, used
+    r0 = rows.mean()
+    y = rows - r0
+    A = np.stack([y**2, y, np.ones_like(y)], axis=1)
+    for _ in range(passes):
+        coef, *_ = np.linalg.lstsq(A[used], edges[used], rcond=None)
+        res = edges - A @ coef
+        mad = 1.4826 * np.median(np.abs(res[used]))
+        new = np.abs(res) <= max(3.0 * mad, 0.3)
+        if new.sum() < 8 or np.array_equal(new, used):
+            used = new if new.sum() >= 8 else used
+            break
+        used = new
+    coef, *_ = np.linalg.lstsq(A[used], edges[used], rcond=None)
+    a, b, _ = coef
+    y_lo, y_hi = y[used].min(), y[used].max()
+    candidates = [y_lo, y_hi] + ([-b / (2 * a)] if a < 0 and y_lo < -b / (2 * a) < y_hi else [])
+    y_tip = max(candidates, key=lambda yy: np.polyval(coef, yy))
+    a_tip = np.array([y_tip**2, y_tip, 1.0])
+    res = edges[used] - A[used] @ coef
+    dof = max(used.sum() - 3, 1)
+    sigma2 = float(res @ res) / dof
+    cov = sigma2 * np.linalg.pinv(A[used].T @ A[used])
+    return float(a_tip @ coef), float(np.sqrt(a_tip @ cov @ a_tip)), used
