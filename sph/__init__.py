@@ -1,0 +1,17 @@
+"""sph: a Taichi weakly-compressible SPH solver for free-surface micro-flows.
+
+The solver of thesis chapters 2.11, 3 and 4 (Santacruz Yunga, 2025) in the corrected forms of
+``PHYSICS.md`` (SPH section): Wendland C2 kernel, summation density, Tait equation of state,
+Lo–Shao/Morris laminar viscosity, the Wang et al. (PCCP 2020) pair potential for surface
+tension, velocity Verlet with the adaptive time step of thesis Eq. 2.69 plus the acoustic CFL,
+and a cell-linked neighbour search (counting sort, particles reordered by cell).
+
+Importing :mod:`sph` is cheap: it does not import Taichi. Only entry points (the ``sph`` CLI,
+the ``pipelines/sph_*.py`` scripts, test fixtures) call ``ti.init``; build a solver with
+:func:`sph.simulation.build_simulation` afterwards.
+
+Units: SI throughout (m, s, kg, Pa, N/m). In 2D every extensive quantity is per unit depth
+(mass in kg/m, pair-potential energy in J/m) so that pressures stay in Pa and the surface
+tension in N/m.
+"""
+__version__ = "0.1.0"

@@ -1,0 +1,85 @@
+"""Per-particle Taichi fields, and their round trip to numpy at the output boundary.
+
+Particles are kept sorted by cell (:mod:`sph.neighbours`); ``pid`` remembers each particle's
+original index so that :meth:`ParticleFields.to_numpy` returns arrays in scene order.
+"""
+
+import numpy as np
+import taichi as ti
+
+from .particles import ParticleSet
+
+#: fields that travel with a particle when the set is reordered (the rest is recomputed)
+_CARRIED = ("x", "v", "a", "kind", "pid", "mass")
+
+
+@ti.data_oriented
+class ParticleFields:
+    """State of N particles in ``dim`` dimensions (SI units).
+
+    x, v, a : position [m], velocity [m/s], acceleration [m/s²]
+    kind, pid, mass : :class:`~sph.particles.ParticleType`, original index, mass [kg or kg/m]
+    rho, p, p_rho2 : density [kg/m³], pressure [Pa], p/ρ² [m⁵/(kg s²)]
+    nu : kinematic viscosity [m²/s], per particle (set by the viscosity model each step)
+    v_wall : for wall particles, the ghost velocity of the no-slip condition [m/s]
+    surface : h |Σ_j (m_j/ρ0) ∇W_ij|, ≈ 0 in the bulk, O(1) at a free surface
+    virial : Σ_j r_ij·F_ij of the pair force [J, or J/m in 2D]
+    """
+
+    def __init__(self, particles: ParticleSet):
+        self.n = particles.n
+        self.dim = particles.dim
+        vec = ti.types.vector(self.dim, float)
+        self.x = ti.field(vec, self.n)
+        self.v = ti.field(vec, self.n)
+        self.a = ti.field(vec, self.n)
+        self.v_wall = ti.field(vec, self.n)
+        self.kind = ti.field(ti.i32, self.n)
+        self.pid = ti.field(ti.i32, self.n)
+        for name in ("mass", "rho", "p", "p_rho2", "nu", "surface", "virial"):
+            setattr(self, name, ti.field(float, self.n))
+        for name in _CARRIED:
+            dtype = vec if name in ("x", "v", "a") else getattr(self, name).dtype
+            setattr(self, "_t_" + name, ti.field(dtype, self.n))
+        self.x.from_numpy(particles.x)
+        self.v.from_numpy(particles.v)
+        self.kind.from_numpy(particles.kind.astype(np.int32))
+        self.pid.from_numpy(np.arange(self.n, dtype=np.int32))
+        self.mass.from_numpy(particles.mass)
+
+    @ti.kernel
+    def _gather(self, order: ti.template()):
+        for k in range(self.n):
+            i = order[k]
+            self._t_x[k] = self.x[i]
+            self._t_v[k] = self.v[i]
+            self._t_a[k] = self.a[i]
+            self._t_kind[k] = self.kind[i]
+            self._t_pid[k] = self.pid[i]
+            self._t_mass[k] = self.mass[i]
+
+    @ti.kernel
+    def _scatter_back(self):
+        for k in range(self.n):
+            self.x[k] = self._t_x[k]
+            self.v[k] = self._t_v[k]
+            self.a[k] = self._t_a[k]
+            self.kind[k] = self._t_kind[k]
+            self.pid[k] = self._t_pid[k]
+            self.mass[k] = self._t_mass[k]
+
+    def permute(self, order) -> None:
+        """Reorder the carried fields so that new slot k holds old particle ``order[k]``."""
+        self._gather(order)
+        self._scatter_back()
+
+    def to_numpy(self, *names: str) -> dict[str, np.ndarray]:
+        """The named fields as numpy arrays in the scene's original particle order."""
+        pid = self.pid.to_numpy()
+        out = {}
+        for name in names:
+            arr = getattr(self, name).to_numpy()
+            ordered = np.empty_like(arr)
+            ordered[pid] = arr
+            out[name] = ordered
+        return out

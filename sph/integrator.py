@@ -1,0 +1,103 @@
+"""Velocity Verlet with the adaptive time step of thesis Eq. 2.66–2.69.
+
+Kick–drift–kick form of Eq. 2.66–2.67 (one force evaluation per step):
+
+    v_{n+½} = v_n + ½ Δt a_n,   x_{n+1} = x_n + Δt v_{n+½},
+    a_{n+1} = a(x_{n+1}),        v_{n+1} = v_{n+½} + ½ Δt a_{n+1}.
+
+Time step (thesis Eq. 2.69 with |f|/m = |a|, η/ρ = ν, plus the acoustic CFL):
+
+    Δt = min( 0.25 h/(3 max|v|), 0.25 sqrt(h/(3 max|a|)), 0.25 h²/(9 max ν), C h/c0 ),
+
+C = 0.25 by default. Only fluid particles move. The drift wraps periodic axes and counts
+fluid particles that left the fluid region (a wall leak or a blow-up): the solver stops with a
+clear message when that happens.
+"""
+
+import math
+
+import taichi as ti
+
+from .particles import ParticleType
+
+
+@ti.data_oriented
+class VelocityVerlet:
+    """Integrator of the fluid particles of ``fields``.
+
+    region_lower, region_upper : the box the fluid must stay in [m] (ignored on periodic axes)
+    lower, upper, periodic : the periodic box (wrapping)
+    """
+
+    def __init__(self, fields, region_lower, region_upper, lower, upper, periodic):
+        self.f = fields
+        self.dim = fields.dim
+        self.region_lower = ti.Vector([float(v) for v in region_lower])
+        self.region_upper = ti.Vector([float(v) for v in region_upper])
+        self.lower = tuple(float(v) for v in lower)
+        self.length = tuple(float(u) - float(l) for l, u in zip(lower, upper))
+        self.periodic = tuple(bool(p) for p in periodic)
+        # 0: max |v|², 1: max |a|², 2: max ν, 3: escaped count, 4: pid of one escaped particle,
+        # 5: count of non-finite velocities
+        self.status = ti.field(float, 6)
+        self.block = 1024
+        self.n_blocks = (self.f.n + self.block - 1) // self.block
+
+    @ti.kernel
+    def kick_drift(self, dt: float):
+        self.status[3] = 0.0
+        self.status[4] = -1.0
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                v = self.f.v[i] + 0.5 * dt * self.f.a[i]
+                x = self.f.x[i] + dt * v
+                outside = False
+                for a in ti.static(range(self.dim)):
+                    if ti.static(self.periodic[a]):
+                        x[a] = self.lower[a] + (x[a] - self.lower[a]) % self.length[a]
+                    elif x[a] < self.region_lower[a] or x[a] > self.region_upper[a] or x[a] != x[a]:
+                        outside = True
+                if outside:
+                    ti.atomic_add(self.status[3], 1.0)
+                    ti.atomic_max(self.status[4], ti.cast(self.f.pid[i], float))
+                self.f.v[i] = v
+                self.f.x[i] = x
+
+    @ti.kernel
+    def kick(self, dt: float):
+        """Second half kick, with the maxima Δt needs (reduced per block of particles, then
+        across blocks, to keep atomics off the per-particle path)."""
+        for k in range(6):
+            if k != 3 and k != 4:
+                self.status[k] = 0.0
+        for b in range(self.n_blocks):
+            v2_max = 0.0
+            a2_max = 0.0
+            nu_max = 0.0
+            bad = 0.0
+            for i in range(b * self.block, ti.min((b + 1) * self.block, self.f.n)):
+                if self.f.kind[i] == ParticleType.FLUID:
+                    v = self.f.v[i] + 0.5 * dt * self.f.a[i]
+                    self.f.v[i] = v
+                    v2 = v.dot(v)
+                    if not v2 < 1e300:
+                        bad += 1.0
+                    v2_max = ti.max(v2_max, v2)
+                    a2_max = ti.max(a2_max, self.f.a[i].dot(self.f.a[i]))
+                    nu_max = ti.max(nu_max, self.f.nu[i])
+            ti.atomic_max(self.status[0], v2_max)
+            ti.atomic_max(self.status[1], a2_max)
+            ti.atomic_max(self.status[2], nu_max)
+            ti.atomic_add(self.status[5], bad)
+
+    def time_step(self, h: float, c0: float, cfl: float, status) -> float:
+        """Δt of Eq. 2.69 and the acoustic CFL, from ``status`` (read after :meth:`kick`)."""
+        v_max, a_max, nu_max = math.sqrt(status[0]), math.sqrt(status[1]), status[2]
+        limits = [cfl * h / c0]
+        if v_max > 0:
+            limits.append(0.25 * h / (3.0 * v_max))
+        if a_max > 0:
+            limits.append(0.25 * math.sqrt(h / (3.0 * a_max)))
+        if nu_max > 0:
+            limits.append(0.25 * h * h / (9.0 * nu_max))
+        return min(limits)

@@ -1,0 +1,193 @@
+"""Cell-linked neighbour search on a uniform grid (thesis §3.2, Algorithm 2).
+
+Each step the particles are counting-sorted by cell and *reordered in memory*, so that
+
+* the particles of cell c occupy the slots [start[c], start[c+1]);
+* cells are numbered x-fastest, so the 2·reach+1 cells of a row around a particle are one
+  contiguous slot range: the scan is 2·reach+1 ranges in 2D, (2·reach+1)² in 3D (per-cell
+  ranges along a periodic x);
+* neighbours are close in memory, which is what makes the loops fast on a CPU cache.
+
+Cells are at least support/reach wide (reach = 2: cells of half the support, so the scanned
+block is 2.5 supports wide instead of 3; 1.7× fewer candidates in 3D). The scan runs once per
+step and stores the neighbours of each particle in a fixed-width list; density, wall and force
+loops then visit true neighbours only.
+
+Counting is parallel (atomic), the prefix sum and the placement are serial so the order — and
+hence every floating-point sum — is deterministic. Particles outside the grid box are clamped
+into the border cells, which keeps the search exact (it only costs extra distance checks);
+leaving the fluid region is detected by :mod:`sph.integrator`.
+"""
+import itertools
+import math
+
+import numpy as np
+import taichi as ti
+
+
+@ti.data_oriented
+class CellGrid:
+    """Uniform grid over the box [lower, upper] with cells ≥ ``support`` wide.
+
+    Parameters
+    ----------
+    fields : sph.fields.ParticleFields
+    lower, upper : sequences of d floats [m], the box
+    support : kernel support radius 2h [m]
+    periodic : d booleans; periodic axes wrap with period upper − lower and need
+        ≥ 2·reach + 1 cells
+    max_neighbours : width of the neighbour list; overflowing it is an error
+    reach : cells scanned on each side (cell width ≥ support / reach)
+    """
+
+    def __init__(self, fields, lower, upper, support: float, periodic, max_neighbours: int,
+                 reach: int = 2):
+        self.fields = fields
+        self.dim = fields.dim
+        self.n = fields.n
+        self.support2 = float(support) ** 2
+        self.lower = tuple(float(v) for v in lower)
+        self.length = tuple(float(u) - float(l) for l, u in zip(lower, upper))
+        self.periodic = tuple(bool(p) for p in periodic)
+        self.reach = int(reach)
+        self.max_neighbours = int(max_neighbours)
+        cell = float(support) / self.reach
+        counts = []
+        for axis in range(self.dim):
+            if self.periodic[axis]:
+                c = int(math.floor(self.length[axis] / cell))
+                if c < 2 * self.reach + 1:
+                    raise ValueError(f"periodic axis {axis} is shorter than "
+                                     f"{(2 * self.reach + 1) / self.reach:g} kernel supports")
+            else:
+                c = max(int(math.ceil(self.length[axis] / cell)), 1)
+            counts.append(c)
+        self.counts = tuple(counts)
+        self.width = tuple(self.length[a] / self.counts[a] for a in range(self.dim))
+        self.n_cells = int(np.prod(self.counts))
+        self.cell_of = ti.field(ti.i32, self.n)
+        self.count = ti.field(ti.i32, self.n_cells)
+        self.start = ti.field(ti.i32, self.n_cells + 1)
+        self.cursor = ti.field(ti.i32, self.n_cells)
+        self.order = ti.field(ti.i32, self.n)
+        self.n_neighbours = ti.field(ti.i32, self.n)
+        self.neighbours = ti.field(ti.i32, (self.n, self.max_neighbours))
+        self.overflow = ti.field(ti.i32, ())
+        # offsets of the rows scanned around a cell, over axes 1..d-1
+        steps = tuple(range(-self.reach, self.reach + 1))
+        self._rows = list(itertools.product(steps, repeat=self.dim - 1))
+        self._steps = steps
+
+    # ------------------------------------------------------------------ sorting
+    @ti.func
+    def cell_coords(self, x):
+        c = ti.Vector([0] * self.dim)
+        for a in ti.static(range(self.dim)):
+            k = ti.cast(ti.floor((x[a] - self.lower[a]) / self.width[a]), ti.i32)
+            c[a] = ti.min(ti.max(k, 0), self.counts[a] - 1)
+        return c
+
+    @ti.func
+    def linear(self, c):
+        idx = c[self.dim - 1]
+        for a in ti.static(range(self.dim - 2, -1, -1)):
+            idx = idx * self.counts[a] + c[a]
+        return idx
+
+    @ti.kernel
+    def _count(self):
+        for c in range(self.n_cells):
+            self.count[c] = 0
+        for i in range(self.n):
+            c = self.linear(self.cell_coords(self.fields.x[i]))
+            self.cell_of[i] = c
+            ti.atomic_add(self.count[c], 1)
+
+    @ti.kernel
+    def _place(self):
+        ti.loop_config(serialize=True)
+        for c in range(self.n_cells):
+            self.start[c + 1] = self.start[c] + self.count[c]
+            self.cursor[c] = self.start[c]
+        ti.loop_config(serialize=True)
+        for i in range(self.n):
+            c = self.cell_of[i]
+            self.order[self.cursor[c]] = i
+            self.cursor[c] += 1
+
+    def sort(self) -> None:
+        """Counting sort by cell and reorder the particle fields accordingly."""
+        self._count()
+        self._place()
+        self.fields.permute(self.order)
+
+    # ------------------------------------------------------------------ search
+    @ti.func
+    def separation(self, xi, xj):
+        """r_ij = x_i − x_j, minimum image along periodic axes."""
+        r = xi - xj
+        for a in ti.static(range(self.dim)):
+            if ti.static(self.periodic[a]):
+                r[a] -= self.length[a] * ti.round(r[a] / self.length[a])
+        return r
+
+    @ti.func
+    def _scan(self, i, xi, first, last, count):
+        for j in range(first, last):
+            r = self.separation(xi, self.fields.x[j])
+            if r.dot(r) < self.support2 and j != i:
+                if count < self.max_neighbours:
+                    self.neighbours[i, count] = j
+                count += 1
+        return count
+
+    @ti.kernel
+    def _build(self):
+        self.overflow[None] = 0
+        for i in range(self.n):
+            xi = self.fields.x[i]
+            c = self.cell_coords(xi)
+            count = 0
+            for row in ti.static(self._rows):
+                cc = c
+                inside = True
+                for a in ti.static(range(1, self.dim)):
+                    k = c[a] + row[a - 1]
+                    if ti.static(self.periodic[a]):
+                        k = (k + self.counts[a]) % self.counts[a]
+                    elif k < 0 or k >= self.counts[a]:
+                        inside = False
+                    cc[a] = k
+                if inside:
+                    if ti.static(self.periodic[0]):
+                        for dx in ti.static(self._steps):
+                            cc[0] = (c[0] + dx + self.counts[0]) % self.counts[0]
+                            cell = self.linear(cc)
+                            count = self._scan(i, xi, self.start[cell], self.start[cell + 1], count)
+                    else:
+                        cc[0] = ti.max(c[0] - self.reach, 0)
+                        first = self.start[self.linear(cc)]
+                        cc[0] = ti.min(c[0] + self.reach, self.counts[0] - 1)
+                        last = self.start[self.linear(cc) + 1]
+                        count = self._scan(i, xi, first, last, count)
+            self.n_neighbours[i] = ti.min(count, self.max_neighbours)
+            if count > self.max_neighbours:
+                ti.atomic_max(self.overflow[None], count)
+
+    def update(self) -> None:
+        """Sort by cell, reorder the particle fields, and rebuild the neighbour lists."""
+        self.sort()
+        self._build()
+        worst = int(self.overflow[None])
+        if worst:
+            raise OverflowError(f"a particle has {worst} neighbours, more than the list holds "
+                                f"({self.max_neighbours}): the fluid is collapsing")
+
+    @ti.func
+    def for_each_neighbour(self, i, task: ti.template(), ret: ti.template()):
+        """Call ``task(i, j, r_ij, |r_ij|², ret)`` for every j ≠ i with |r_ij| < 2h."""
+        xi = self.fields.x[i]
+        for k in range(self.n_neighbours[i]):
+            j = self.neighbours[i, k]
+            r = self.separation(xi, self.fields.x[j])
+            task(i, j, r, r.dot(r), ret)

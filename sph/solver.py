@@ -1,0 +1,229 @@
+"""The weakly-compressible SPH step (thesis chapters 2.11 and 3, PHYSICS.md SPH section).
+
+One step, as :meth:`Solver.step` reads:
+
+    kick–drift (Verlet) → sort by cell → density (summation) → EOS (Tait) → wall BC (Adami)
+    → viscosity model → scene boundary hooks → forces → kick → next Δt (Eq. 2.69 + CFL).
+
+Density by summation (thesis Eq. 3.2), over fluid and wall particles:
+
+    ρ_i = Σ_j m_j W_ij   (self included).
+
+Acceleration of a fluid particle i (thesis Eq. 2.63 in the symmetric form of Eq. 3.4):
+
+    a_i = − Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij                (pressure)
+          + Σ_j m_j 4 ν_ij (r_ij·∇_i W_ij) v_ij / ((ρ_i+ρ_j)(r_ij² + 0.01 h²))   (viscosity)
+          + Σ_j F_ij / m_i                                          (Wang pair potential)
+          + g                                                       (body force)
+
+with the wall particles' p, ρ and ghost velocity from :mod:`sph.walls`. The pair force acts
+between the type pairs of the ε table (fluid–fluid only for now; a wall–fluid ε is where
+wetting would enter). Also stored per particle: Σ_j r_ij·F_ij (the pair virial, for the
+mechanical pressure of the droplet diagnostics) and the surface indicator h |Σ_j (m_j/ρ0) ∇W_ij|.
+"""
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import taichi as ti
+
+from .eos import TaitEOS
+from .fields import ParticleFields
+from .integrator import VelocityVerlet
+from .kernels import WendlandC2
+from .neighbours import CellGrid
+from .pair_potential import WangPotential
+from .particles import N_TYPES, ParticleSet, ParticleType
+from .viscosity import Newtonian, laminar_term
+from .walls import AdamiWalls
+
+log = logging.getLogger(__name__)
+
+
+class SolverError(RuntimeError):
+    """The simulation cannot go on (a leak through a wall, a blow-up)."""
+
+
+@dataclass(frozen=True)
+class SolverConfig:
+    """Physical and numerical parameters of a run (SI units).
+
+    spacing : particle spacing ds [m];  h = h_ratio · ds (thesis: 1.8), support 2h
+    rho0, mu, c0 : reference density [kg/m³], dynamic viscosity [Pa·s], sound speed [m/s]
+    epsilon : fluid–fluid pair-potential depth ε [J; J/m in 2D]; 0 switches surface tension off
+    sigma : pair-potential zero crossing σ [m] (see sph.pair_potential for the choice)
+    gravity : body force per unit mass [m/s²], d components
+    free_surface : clamp the EOS at p ≥ 0 (see sph.eos)
+    lower, upper, periodic : the box of the neighbour grid, and which axes wrap
+    region_lower, region_upper : the box the fluid must stay in (wall leak detection)
+    cfl : acoustic Courant number C in Δt ≤ C h/c0
+    """
+
+    dim: int
+    spacing: float
+    rho0: float
+    mu: float
+    c0: float
+    gravity: tuple
+    lower: tuple
+    upper: tuple
+    periodic: tuple
+    region_lower: tuple
+    region_upper: tuple
+    epsilon: float = 0.0
+    sigma: float = 0.0
+    free_surface: bool = False
+    h_ratio: float = 1.8
+    cfl: float = 0.25
+    p_background: float = 0.0
+
+    @property
+    def h(self) -> float:
+        return self.h_ratio * self.spacing
+
+
+def max_neighbours(h_ratio: float, dim: int) -> int:
+    """Neighbour-list width: twice the lattice count within the support 2h (the list
+    overflows only if the fluid is compressed to half its volume)."""
+    reach = 2.0 * h_ratio
+    volume = math.pi * reach**2 if dim == 2 else 4.0 / 3.0 * math.pi * reach**3
+    return int(math.ceil(2.0 * volume)) + 8
+
+
+@ti.data_oriented
+class Solver:
+    """WCSPH solver of the particles of a scene under ``config``."""
+
+    def __init__(self, particles: ParticleSet, config: SolverConfig):
+        if particles.dim != config.dim:
+            raise ValueError("particle set and config disagree on the dimension")
+        self.config = config
+        self.dim = config.dim
+        self.f = ParticleFields(particles)
+        self.kernel = WendlandC2(config.h, config.dim)
+        self.eos = TaitEOS(config.rho0, config.c0, config.p_background,
+                           0.0 if config.free_surface else -np.inf)
+        self.grid = CellGrid(self.f, config.lower, config.upper, self.kernel.support,
+                             config.periodic, max_neighbours(config.h_ratio, config.dim))
+        self.pair = WangPotential(config.sigma if config.sigma > 0 else config.spacing)
+        if self.pair.rc > self.kernel.support:
+            raise ValueError("pair-potential cutoff exceeds the kernel support")
+        self.eps_table = ti.field(float, (N_TYPES, N_TYPES))
+        eps = np.zeros((N_TYPES, N_TYPES))
+        eps[ParticleType.FLUID, ParticleType.FLUID] = config.epsilon
+        self.eps_table.from_numpy(eps)
+        self.has_pair = bool(config.epsilon != 0.0)
+        self.g = ti.Vector(list(config.gravity))
+        self.eta2 = 0.01 * config.h**2
+        self.vec = ti.types.vector(self.dim, float)
+        self.density_acc = ti.types.struct(rho=float, grad=self.vec)
+        self.force_acc = ti.types.struct(a=self.vec, virial=float, v=self.vec, p_rho2=float,
+                                         nu=float, rho=float, m=float, kind=ti.i32)
+        self.viscosity = Newtonian(self.f, config.mu)
+        self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
+                                config.mu / config.rho0)
+        self.integrator = VelocityVerlet(self.f, config.region_lower, config.region_upper,
+                                         config.lower, config.upper, config.periodic)
+        self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
+        self.t = 0.0
+        self.steps = 0
+        self.dt = 0.0
+
+    # ------------------------------------------------------------------ stages
+    @ti.func
+    def _density_task(self, i, j, r, r2, acc: ti.template()):
+        rr = ti.sqrt(r2)
+        mj = self.f.mass[j]
+        acc.rho += mj * self.kernel.value(rr)
+        acc.grad += mj * self.kernel.grad_factor(rr) * r
+
+    @ti.kernel
+    def density_and_pressure(self):
+        """Summation density and Tait pressure of the fluid particles, and the surface
+        indicator s_i = h |Σ_j (m_j/ρ0) ∇W_ij| (≈ 0 in the bulk, O(1) at a free surface)."""
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                acc = self.density_acc(rho=self.f.mass[i] * self.kernel.self_value, grad=self.vec(0.0))
+                self.grid.for_each_neighbour(i, self._density_task, acc)
+                rho = acc.rho
+                p = self.eos.pressure(rho)
+                self.f.rho[i] = rho
+                self.f.p[i] = p
+                self.f.p_rho2[i] = p / (rho * rho)
+                self.f.surface[i] = self.kernel.h * acc.grad.norm() / self.eos.rho0
+
+    @ti.func
+    def _force_task(self, i, j, r, r2, acc: ti.template()):
+        kj = self.f.kind[j]
+        mj = self.f.mass[j]
+        grad_w = self.kernel.grad_factor(ti.sqrt(r2)) * r
+        acc.a -= mj * (acc.p_rho2 + self.f.p_rho2[j]) * grad_w
+        vj = self.f.v[j] if kj == ParticleType.FLUID else self.f.v_wall[j]
+        acc.a += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
+                              acc.v - vj, self.eta2)
+        if ti.static(self.has_pair):
+            eps = self.eps_table[acc.kind, kj]
+            if eps != 0.0:
+                fr = self.pair.force_factor(r2, eps)
+                acc.a += (fr / acc.m) * r
+                acc.virial += fr * r2
+
+    @ti.kernel
+    def forces(self):
+        """Acceleration of every fluid particle (pressure, viscosity, pair force, gravity)."""
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                acc = self.force_acc(a=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
+                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
+                            kind=self.f.kind[i])
+                self.grid.for_each_neighbour(i, self._force_task, acc)
+                self.f.a[i] = acc.a + self.g
+                self.f.virial[i] = acc.virial
+
+    # ------------------------------------------------------------------ step
+    def _evaluate(self) -> None:
+        """Everything between the drift and the final kick: the new accelerations."""
+        try:
+            self.grid.update()
+        except OverflowError as exc:
+            raise SolverError(f"at t = {self.t:.6g} s (step {self.steps}): {exc}") from None
+        self.density_and_pressure()
+        self.walls.apply()
+        self.viscosity.update()
+        for hook in self.hooks:
+            hook(self)
+        self.forces()
+
+    def _check(self, status) -> None:
+        if status[5] > 0:
+            raise SolverError(f"solver diverged at t = {self.t:.6g} s (step {self.steps}): "
+                              f"{int(status[5])} non-finite velocities")
+        if status[3] > 0:
+            x = self.f.to_numpy("x")["x"][int(status[4])]
+            raise SolverError(
+                f"{int(status[3])} fluid particle(s) left the fluid region at t = {self.t:.6g} s "
+                f"(step {self.steps}), e.g. particle {int(status[4])} at x = {np.array2string(x, precision=6)} m: "
+                "the fluid leaked through a wall or the run blew up")
+
+    def initialise(self) -> None:
+        """Accelerations and the first Δt at t = 0."""
+        self._evaluate()
+        self.integrator.kick(0.0)
+        status = self.integrator.status.to_numpy()
+        self._check(status)
+        self.dt = self.integrator.time_step(self.config.h, self.config.c0, self.config.cfl, status)
+
+    def step(self) -> float:
+        """Advance one step of the current Δt; return the Δt taken."""
+        dt = self.dt
+        self.integrator.kick_drift(dt)
+        self._evaluate()
+        self.integrator.kick(dt)
+        self.t += dt
+        self.steps += 1
+        status = self.integrator.status.to_numpy()
+        self._check(status)
+        self.dt = self.integrator.time_step(self.config.h, self.config.c0, self.config.cfl, status)
+        return dt
