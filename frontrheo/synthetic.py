@@ -4,8 +4,8 @@
 lines, the dry channel, the liquid behind a curved meniscus whose *leading edge* (the
 tip, on the channel axis) is exactly the given x(t), a darker meniscus rim, optical blur,
 vignetting, static dust, optional drifting dust, lamp flicker, camera jitter and sensor
-noise. :func:`write_video` encodes the frames (MJPG AVI with a JPEG quality, MP4, a TIFF
-stack or a PNG folder) and :func:`synthesize` does both and returns the ground truth.
+noise, and optionally a JPEG round trip of set quality. :func:`write_video` encodes the
+frames (MJPG AVI, MP4, a TIFF stack or a PNG folder) and :func:`synthesize` does both and returns the ground truth.
 
 Positions are SI (m) from the channel inlet; the frame's inlet-side edge sits at
 ``Look.inlet_offset`` from the inlet. Pixel centres are at integer coordinates, so a
@@ -48,7 +48,7 @@ class Look:
     drifting_dust: int = 0  # specks moving through the field of view
     dust_speed_px: float = 3.0  # px/frame of the drifting specks
     jitter_px: float = 0.0  # rms camera shake
-    quality: int = 90  # JPEG quality of MJPG
+    jpeg_quality: int | None = None  # JPEG round trip of every frame (1–100), on top of the container's codec
     seed: int = 0
 
     def with_(self, **changes) -> "Look":
@@ -97,6 +97,9 @@ def render_frames(x_tip, look: Look = Look()) -> Iterator[np.ndarray]:
             img *= 1.0 + look.flicker * np.sin(2.0 * np.pi * 0.37 * k + 1.0)
         img += look.noise * rng.standard_normal(img.shape, dtype=np.float32)
         frame = np.clip(img + 0.5, 0, 255).astype(np.uint8)
+        if look.jpeg_quality is not None:
+            ok, buf = cv2.imencode(".jpg", frame, [cv2.IMWRITE_JPEG_QUALITY, int(look.jpeg_quality)])
+            frame = cv2.imdecode(buf, cv2.IMREAD_GRAYSCALE)
         yield frame[:, ::-1].copy() if look.direction == "right-to-left" else frame
 
 
@@ -136,7 +139,7 @@ def _add_specks(img, rng, n, h, w, amp, xs=None, ys=None):
 
 
 def write_video(path: str | Path, frames, fps: float, look: Look = Look()) -> Path:
-    """Encode ``frames`` to ``path``: ``.avi`` (MJPG at ``look.quality``), ``.mp4`` (mp4v),
+    """Encode ``frames`` to ``path``: ``.avi`` (MJPG), ``.mp4`` (mp4v),
     ``.tif``/``.tiff`` (multi-page stack) or a path without suffix (a folder of PNGs)."""
     path = Path(path)
     suffix = path.suffix.lower()
@@ -151,13 +154,18 @@ def write_video(path: str | Path, frames, fps: float, look: Look = Look()) -> Pa
         for k, f in enumerate(frames):
             cv2.imwrite(str(path / f"frame_{k:05d}.png"), f)
         return path
-    fourcc = {".avi": "MJPG", ".mp4": "mp4v"}.get(suffix)
-    if fourcc is None:
+    size = (look.width_px, look.height_px)
+    if suffix == ".avi":
+        # FFmpeg's MJPG at its default quality; its AVI muxer drops frames above 1000 fps,
+        # where OpenCV's own MJPEG muxer (exact, but larger files) takes over
+        backend = cv2.CAP_FFMPEG if fps <= 1000 else cv2.CAP_OPENCV_MJPEG
+        writer = cv2.VideoWriter(str(path), backend, cv2.VideoWriter_fourcc(*"MJPG"), float(fps), size, False)
+    elif suffix == ".mp4":
+        writer = cv2.VideoWriter(str(path), cv2.CAP_FFMPEG, cv2.VideoWriter_fourcc(*"mp4v"), float(fps), size, False)
+    else:
         raise ValueError(f"cannot write video format {suffix!r}")
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), float(fps),
-                             (look.width_px, look.height_px), False)
-    if fourcc == "MJPG":
-        writer.set(cv2.VIDEOWRITER_PROP_QUALITY, float(look.quality))
+    if not writer.isOpened():
+        raise OSError(f"cannot open {path} for writing")
     try:
         for f in frames:
             writer.write(f)
@@ -182,3 +190,17 @@ def synthesize(path: str | Path, t, x_tip, look: Look = Look(), fps: float | Non
     return pd.DataFrame({"frame": np.arange(len(t)), "t_s": t,
                          "x_mm": np.where(visible, x_tip * 1e3, np.nan),
                          "x_px": np.where(visible, x_px, np.nan)})
+
+
+def filling_trace(setup, K: float, n: float, fps: float, n_frames: int, t_enter: float = 0.0):
+    """Frame times [s] and lumped-theory front positions [m] of a filling recording.
+
+    The front leaves the channel inlet at ``t_enter`` (frames before show a dry channel,
+    NaN) and follows :func:`frontrheo.theory.front_position` for the ``setup``'s drive,
+    geometry and tubes with the power law K, n (K = η, n = 1 for a Newtonian fluid).
+    """
+    from .theory import front_position
+
+    t = np.arange(n_frames) / fps
+    x = front_position(np.maximum(t - t_enter, 0.0), setup.drive, K, n, setup.channel, setup.tubes)
+    return t, np.where(t >= t_enter, x, np.nan)

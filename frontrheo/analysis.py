@@ -1,0 +1,252 @@
+"""From a recording (or any x(t) trace) to the fluid's rheology.
+
+:func:`analyze_video` tracks the front, scales it to mm from the inlet and hands the
+trace to :func:`analyze_trace`, which the simulation comparison uses unchanged:
+segmented velocity, per-segment stress / shear rates / viscosity, the global fits, and
+the choice between a Newtonian and a power-law description.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from .config import Setup
+from .errors import SetupError, TrackingError
+from .fitting import (FitResult, fit_flow_curve, fit_front_exponent, fit_newtonian_front,
+                      fit_power_law_front)
+from .kinematics import FrontTrace, Segments, segment_velocities
+from .rheology import (apparent_shear_rate, channel_pressure, flow_index, rabinowitsch_mooney,
+                       wall_shear_stress)
+from .tracking import TrackerSettings, TrackResult, track_front
+from .video import open_frames, prefetch
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Rheology:
+    """Everything derived from a trace: segments table (unit-named columns), fits, the
+    fluid model used and why, and notes for the user."""
+
+    trace: FrontTrace
+    setup: Setup
+    segments: pd.DataFrame
+    fits: dict[str, FitResult]
+    fluid: str | None
+    fluid_reason: str
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def model_fit(self) -> FitResult | None:
+        """The front fit of the chosen fluid model (None without a pressure)."""
+        key = {"newtonian": "newtonian", "power-law": "power_law"}.get(self.fluid or "")
+        return self.fits.get(key)
+
+
+@dataclass
+class Analysis:
+    """A recording's analysis: the tracking, the rheology, and how it was obtained."""
+
+    source: Path
+    rheology: Rheology
+    track: TrackResult
+    px_per_m: float
+    scale_source: str
+    fps: float
+    fps_source: str
+    frames_per_s: float
+    truncated: bool
+
+
+def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | None = None,
+                  progress: Callable[[int, int], None] | None = None) -> Analysis:
+    """Track the front in the recording at ``path`` and analyse it.
+
+    ``progress(frame, total)`` is called for every frame read.
+    """
+    source = open_frames(path)
+    fps, fps_source = _frame_rate(source.fps, setup.fps)
+    settings = settings or TrackerSettings(direction=setup.direction)
+    started = time.perf_counter()
+    tick = (lambda k: progress(k, source.n_frames)) if progress else None
+    track = track_front(prefetch(source), settings, progress=tick)
+    elapsed = time.perf_counter() - started
+    px_per_m, scale_source = _scale(track, setup)
+    t = track.frame / fps
+    trace = FrontTrace(track.frame, t, setup.inlet_offset + track.x_px / px_per_m, track.x_err_px / px_per_m)
+    rheology = analyze_trace(trace, setup)
+    if source.truncated:
+        rheology.notes.append(f"recording truncated: read {source.frames_read} of {source.n_frames} frames")
+    rheology.notes.append(f"trace ended: {track.end_reason}")
+    return Analysis(Path(path), rheology, track, px_per_m, scale_source, fps, fps_source,
+                    track.frames_read / max(elapsed, 1e-9), source.truncated)
+
+
+def _frame_rate(container: float | None, given: float | None) -> tuple[float, str]:
+    if given is not None:
+        return given, "given"
+    if container is None:
+        raise SetupError("the recording carries no frame rate: pass --fps")
+    return container, "container"
+
+
+def _scale(track: TrackResult, setup: Setup) -> tuple[float, str]:
+    if setup.scale is not None:
+        return setup.scale, "given"
+    if not track.band.found:
+        raise TrackingError("cannot calibrate the scale: the channel walls were not found; pass --scale")
+    return track.band.width_px / setup.width, "channel walls"
+
+
+def analyze_trace(trace: FrontTrace, setup: Setup) -> Rheology:
+    """Segments, rheology and fits of a front trace (SI, x from the inlet)."""
+    if len(trace) < 5:
+        raise TrackingError(f"only {len(trace)} front positions: too few to analyse")
+    if np.any(np.diff(trace.t) <= 0):
+        raise TrackingError("trace times must increase")
+    notes: list[str] = []
+    segs = segment_velocities(trace, setup.segment)
+    if len(segs) == 0:
+        notes.append(f"the front covers no full {setup.segment * 1e3:g} mm segment: no segmented velocity")
+    fits: dict[str, FitResult] = {"exponent": fit_front_exponent(trace, setup.channel, setup.tubes)}
+    if setup.drive is None:
+        notes.append("no inlet pressure given: τ_w and η need --pressure; reporting x(t), v and γ̇_a only")
+        table = _segment_table(segs, setup, None, 1.0, 0.0)
+        return Rheology(trace, setup, table, fits, None, "no pressure given", notes)
+    fits["newtonian"] = fit_newtonian_front(trace, setup.drive, setup.channel, setup.tubes)
+    fits["power_law"] = fit_power_law_front(trace, setup.drive, setup.channel, setup.tubes,
+                                            K0=fits["newtonian"].params["eta"])
+    fluid, reason = _choose_fluid(setup.fluid, fits["power_law"])
+    n_split, n_err = (1.0, 0.0) if fluid == "newtonian" else (fits["power_law"].params["n"],
+                                                                 fits["power_law"].stderr["n"])
+    table = _segment_table(segs, setup, fluid, n_split, n_err)
+    if len(table) >= 3:
+        fits["flow_curve"] = fit_flow_curve(table["gamma_a_1_s"], table["tau_w_Pa"],
+                                            table["gamma_a_err_1_s"] / table["gamma_a_1_s"],
+                                            table["tau_w_err_Pa"] / table["tau_w_Pa"])
+    else:
+        notes.append("fewer than 3 segments: no flow-curve fit")
+    return Rheology(trace, setup, table, fits, fluid, reason, notes)
+
+
+def _choose_fluid(requested: str, power_law: FitResult) -> tuple[str, str]:
+    if requested != "auto":
+        return requested, "as requested"
+    n, err = power_law.params["n"], power_law.stderr["n"]
+    if not np.isfinite(err):
+        err = 0.0
+    if abs(n - 1.0) <= max(3.0 * err, 0.03):
+        return "newtonian", f"power-law front fit gives n = {n:.3f} ± {err:.3f}, consistent with 1"
+    return "power-law", f"power-law front fit gives n = {n:.3f} ± {err:.3f}, not 1"
+
+
+def _segment_table(segs: Segments, setup: Setup, fluid: str | None, n_split: float, n_err: float) -> pd.DataFrame:
+    """Per-segment kinematics and rheology (PHYSICS.md "Stress, shear rate, viscosity").
+
+    ``n_split`` is the flow index used to split the drive between tube and channel (1
+    for a Newtonian fluid, the fitted n otherwise); its error ``n_err`` is propagated to τ_w.
+    """
+    x_mid = segs.x_mid
+    table = pd.DataFrame({
+        "x_lo_mm": segs.x_lo * 1e3, "x_hi_mm": segs.x_hi * 1e3, "x_mid_mm": x_mid * 1e3,
+        "t_lo_s": segs.t_lo, "t_hi_s": segs.t_hi,
+        "v_mm_s": segs.v * 1e3, "v_err_mm_s": segs.v_err * 1e3,
+    })
+    gamma_a = apparent_shear_rate(segs.v, setup.height)
+    table["gamma_a_1_s"] = gamma_a
+    table["gamma_a_err_1_s"] = gamma_a * segs.v_err / segs.v if len(segs) else []
+    if setup.drive is None:
+        return table
+    channel, tubes, drive = setup.channel, setup.tubes, setup.drive
+    dp_ch = channel_pressure(x_mid, drive, n_split, channel, tubes)
+    tau = wall_shear_stress(dp_ch, x_mid, channel)
+    if n_err > 0:
+        dp_hi = channel_pressure(x_mid, drive, n_split + n_err, channel, tubes)
+        tau_err = np.abs(wall_shear_stress(dp_hi, x_mid, channel) - tau)
+    else:
+        tau_err = np.zeros_like(tau)
+    rel_v = segs.v_err / segs.v
+    index = flow_index(tau, gamma_a, rel_v)
+    if fluid == "newtonian":
+        n_used, n_used_err = np.ones_like(tau), np.zeros_like(tau)
+    else:
+        n_used, n_used_err = index.n_prime, index.stderr
+    gamma_w = rabinowitsch_mooney(gamma_a, n_used)
+    dlng_dn = 2.0 / (2.0 * n_used + 1.0) - 1.0 / n_used
+    gamma_w_err = gamma_w * np.hypot(rel_v, dlng_dn * n_used_err)
+    eta = tau / gamma_w
+    table["dP_drive_Pa"] = drive
+    table["dP_tube_Pa"] = drive - dp_ch
+    table["dP_channel_Pa"] = dp_ch
+    table["tau_w_Pa"] = tau
+    table["tau_w_err_Pa"] = tau_err
+    table["n_prime"] = index.n_prime
+    table["n_prime_err"] = index.stderr
+    table["gamma_w_1_s"] = gamma_w
+    table["gamma_w_err_1_s"] = gamma_w_err
+    table["eta_mPa_s"] = eta * 1e3
+    table["eta_err_mPa_s"] = eta * np.hypot(tau_err / tau, gamma_w_err / gamma_w) * 1e3
+    return table
+
+
+def summary(analysis: Analysis) -> dict:
+    """The summary.json content: inputs with units, estimates with errors, fit quality."""
+    rh = analysis.rheology
+    out = {
+        "software": "frontrheo", "version": __version__,
+        "recording": str(analysis.source),
+        "inputs": rh.setup.describe(),
+        "frames": int(analysis.track.frames_read), "frames_tracked": int(len(rh.trace)),
+        "fps": analysis.fps, "fps_source": analysis.fps_source,
+        "px_per_mm": analysis.px_per_m * 1e-3, "scale_source": analysis.scale_source,
+        "direction": analysis.track.direction,
+        "frames_per_s_analysed": analysis.frames_per_s,
+        "truncated": analysis.truncated,
+    }
+    out.update(trace_summary(rh))
+    return out
+
+
+def trace_summary(rh: Rheology) -> dict:
+    """Global estimates of a :class:`Rheology` with units in the keys (NaN → None)."""
+    f = rh.fits
+    out: dict = {"fluid": rh.fluid, "fluid_reason": rh.fluid_reason, "segments": int(len(rh.segments))}
+    if "newtonian" in f:
+        nf = f["newtonian"]
+        out.update(eta_Pa_s=nf.params["eta"], eta_stderr_Pa_s=nf.stderr["eta"],
+                   newtonian_r_squared=nf.r_squared, newtonian_mse_mm2=nf.mse * 1e6)
+    if "power_law" in f:
+        pf = f["power_law"]
+        out.update(K_Pa_sn=pf.params["K"], K_stderr_Pa_sn=pf.stderr["K"], n=pf.params["n"],
+                   n_stderr=pf.stderr["n"], power_law_r_squared=pf.r_squared,
+                   power_law_mse_mm2=pf.mse * 1e6)
+    if "flow_curve" in f:
+        ff = f["flow_curve"]
+        out.update(flow_curve_K_Pa_sn=ff.params["K"], flow_curve_K_stderr_Pa_sn=ff.stderr["K"],
+                   flow_curve_n=ff.params["n"], flow_curve_n_stderr=ff.stderr["n"],
+                   flow_curve_r_squared=ff.r_squared)
+    ef = f["exponent"]
+    out.update(exponent_m=ef.params["m"], exponent_m_stderr=ef.stderr["m"], exponent_n=ef.params["n"],
+               exponent_n_stderr=ef.stderr["n"], exponent_tube_share=ef.params["tube_share"],
+               exponent_r_squared=ef.r_squared)
+    if rh.model_fit is not None:
+        out.update(r_squared=rh.model_fit.r_squared, mse_mm2=rh.model_fit.mse * 1e6)
+    if "eta_mPa_s" in rh.segments and len(rh.segments):
+        eta = rh.segments["eta_mPa_s"].to_numpy() * 1e-3
+        out.update(eta_segments_mean_Pa_s=float(np.mean(eta)),
+                   eta_segments_std_Pa_s=float(np.std(eta, ddof=1)) if len(eta) > 1 else None)
+    out["notes"] = list(rh.notes)
+    return {k: _clean(v) for k, v in out.items()}
+
+
+def _clean(v):
+    if isinstance(v, (float, np.floating)):
+        return float(v) if np.isfinite(v) else None
+    return v

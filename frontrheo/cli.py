@@ -1,0 +1,113 @@
+"""Command line: ``frontrheo analyze VIDEO --height 300um ...``.
+
+Errors the user can cause print one line, ``error: ...``, and exit with status 2;
+``--debug`` shows the traceback instead.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import FrontrheoError
+
+log = logging.getLogger("frontrheo")
+
+
+def add_setup_flags(p: argparse.ArgumentParser) -> None:
+    """The setup flags shared by ``analyze`` and ``batch`` (see :mod:`frontrheo.config`)."""
+    g = p.add_argument_group("setup (quantities with units; a sidecar VIDEO-stem.toml may hold the same keys)")
+    g.add_argument("--height", help="channel height b, e.g. 300um (required here or in the sidecar)")
+    g.add_argument("--width", help="channel width w (default 1mm)")
+    g.add_argument("--pressure", help="inlet gauge pressure ΔP, e.g. 500Pa")
+    g.add_argument("--tube", action="append", default=[], metavar="LENGTH:RADIUS",
+                   help="inlet tube segment, e.g. 5cm:125um (repeat for several)")
+    g.add_argument("--surface-tension", help="surface tension γ for the capillary pressure, e.g. 72mN/m")
+    g.add_argument("--contact-angle", help="contact angle θ, e.g. 30deg")
+    g.add_argument("--fps", help="frame rate, overriding the container's (e.g. 500)")
+    g.add_argument("--scale", help="image scale, e.g. 120px/mm (default: from the channel walls and --width)")
+    g.add_argument("--inlet-offset", help="distance from the channel inlet to the frame's inlet-side edge")
+    g.add_argument("--direction", choices=["auto", "left-to-right", "right-to-left"], help="flow direction (default: detect)")
+    g.add_argument("--segment", help="segment length for the segmented velocity (default 1mm)")
+    g.add_argument("--fluid", choices=["auto", "newtonian", "power-law"], help="fluid model (default: decide from the data)")
+
+
+def setup_flags(args: argparse.Namespace) -> dict:
+    keys = ["height", "width", "pressure", "tube", "surface_tension", "contact_angle", "fps", "scale",
+            "inlet_offset", "direction", "segment", "fluid"]
+    return {k: getattr(args, k) for k in keys}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="frontrheo", description="Microfluidic front rheometry from filling videos.")
+    parser.add_argument("--version", action="version", version=f"frontrheo {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("analyze", help="analyse one recording: x(t), v, τ_w, γ̇, η / K, n")
+    a.add_argument("video", help="AVI/MP4 video, multi-page TIFF, or folder of numbered images")
+    add_setup_flags(a)
+    a.add_argument("-o", "--out", help="output folder (default results/VIDEO-stem)")
+    a.add_argument("--quiet", action="store_true", help="no progress bar or summary table")
+    a.add_argument("--debug", action="store_true", help="show tracebacks")
+    a.set_defaults(func=cmd_analyze)
+    return parser
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from .analysis import analyze_video
+    from .config import resolve_setup
+    from .output import write_results
+    from .progress import Progress
+    from .summary_table import format_summary
+
+    setup = resolve_setup(args.video, setup_flags(args))
+    out = Path(args.out) if args.out else Path("results") / Path(args.video).stem
+    with Progress("frames", quiet=args.quiet) as bar:
+        analysis = analyze_video(args.video, setup, progress=bar.update)
+    write_results(analysis, out)
+    if not args.quiet:
+        print(format_summary(analysis, out))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_Formatter())
+    logging.basicConfig(level=logging.WARNING if getattr(args, "quiet", False) else logging.INFO,
+                        handlers=[handler], force=True)
+    _quiet_libraries()
+    try:
+        return args.func(args)
+    except FrontrheoError as exc:
+        if getattr(args, "debug", False):
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug, not bad input: still one line unless --debug
+        if getattr(args, "debug", False):
+            raise
+        print(f"error: unexpected {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", file=sys.stderr)
+        return 3
+
+
+class _Formatter(logging.Formatter):
+    """Info lines as they are, warnings as ``warning: ...``."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        msg = record.getMessage()
+        return msg if record.levelno < logging.WARNING else f"{record.levelname.lower()}: {msg}"
+
+
+def _quiet_libraries() -> None:
+    for name in ("matplotlib", "PIL", "numexpr"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""The report figure of an analysis: a tracked frame to check by eye, x(t) with the model,
+v(x), τ_w against γ̇ with the fit, and η along the channel.
+
+The panel functions take an axis and a :class:`~frontrheo.analysis.Rheology`, so the
+batch and comparison figures reuse them.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .analysis import Analysis, Rheology  # noqa: E402
+from .theory import front_velocity  # noqa: E402
+
+
+def _model_params(rh: Rheology):
+    """(K, n) of the chosen model, or None."""
+    if rh.fluid == "newtonian" and "newtonian" in rh.fits:
+        return rh.fits["newtonian"].params["eta"], 1.0
+    if rh.fluid == "power-law" and "power_law" in rh.fits:
+        p = rh.fits["power_law"].params
+        return p["K"], p["n"]
+    return None
+
+
+def plot_front(ax, rh: Rheology, label: str = "tracked", color="C0", model: bool = True):
+    tr = rh.trace
+    ax.errorbar(tr.t * 1e3, tr.x * 1e3, yerr=tr.x_err * 1e3, fmt=".", ms=3, color=color, label=label, zorder=2)
+    fit = rh.model_fit or rh.fits.get("exponent")
+    if model and fit is not None:
+        tt = np.linspace(tr.t[0], tr.t[-1], 300)
+        ax.plot(tt * 1e3, fit.curve(tt) * 1e3, "-", color="k", lw=1,
+                label=f"{fit.name} fit (R² = {fit.r_squared:.5f})", zorder=3)
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("x from inlet [mm]")
+    ax.legend(fontsize=8)
+
+
+def plot_velocity(ax, rh: Rheology, label: str = "segments", color="C0", model: bool = True):
+    seg = rh.segments
+    if len(seg):
+        ax.errorbar(seg["x_mid_mm"], seg["v_mm_s"], yerr=seg["v_err_mm_s"], fmt="o", color=color, label=label)
+    params = _model_params(rh)
+    if model and params is not None:
+        xx = np.linspace(rh.trace.x.min(), rh.trace.x.max(), 200)
+        s = rh.setup
+        v = front_velocity(xx, s.drive, params[0], params[1], s.channel, s.tubes)
+        ax.plot(xx * 1e3, v * 1e3, "k-", lw=1, label="model")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("v [mm/s]")
+    ax.legend(fontsize=8)
+
+
+def plot_flow_curve(ax, rh: Rheology, label: str = "γ̇_w (Rabinowitsch–Mooney)", color="C0", model: bool = True):
+    seg = rh.segments
+    if "tau_w_Pa" not in seg or not len(seg):
+        ax.text(0.5, 0.5, "τ_w needs the inlet pressure", ha="center", va="center", transform=ax.transAxes)
+        return
+    ax.errorbar(seg["gamma_w_1_s"], seg["tau_w_Pa"], xerr=seg["gamma_w_err_1_s"], yerr=seg["tau_w_err_Pa"],
+                fmt="o", color=color, label=label)
+    ax.plot(seg["gamma_a_1_s"], seg["tau_w_Pa"], "o", mfc="none", color=color, alpha=0.5, label="γ̇_a")
+    fc = rh.fits.get("flow_curve")
+    if model and fc is not None:
+        g = np.geomspace(seg["gamma_a_1_s"].min() * 0.9, seg["gamma_w_1_s"].max() * 1.1, 50)
+        n, K = fc.params["n"], fc.params["K"]
+        ax.plot(g, K * g**n, "k-", lw=1, label=f"τ = K γ̇ⁿ: K = {K:.3g} Pa·sⁿ, n = {n:.3f}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall shear rate [1/s]")
+    ax.set_ylabel("τ_w [Pa]")
+    ax.legend(fontsize=8)
+
+
+def plot_viscosity(ax, rh: Rheology, label: str = "segments", color="C0", model: bool = True):
+    seg = rh.segments
+    if "eta_mPa_s" not in seg or not len(seg):
+        ax.text(0.5, 0.5, "η needs the inlet pressure", ha="center", va="center", transform=ax.transAxes)
+        return
+    ax.errorbar(seg["x_mid_mm"], seg["eta_mPa_s"], yerr=seg["eta_err_mPa_s"], fmt="o", color=color, label=label)
+    params = _model_params(rh)
+    if model and params is not None:
+        K, n = params
+        eta_model = K * seg["gamma_w_1_s"].to_numpy() ** (n - 1)
+        ax.plot(seg["x_mid_mm"], eta_model * 1e3, "k-", lw=1, label="model")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("η [mPa·s]")
+    ax.legend(fontsize=8)
+
+
+def plot_overlay(ax, analysis: Analysis):
+    ov = analysis.track.overlay
+    if ov is None:
+        ax.text(0.5, 0.5, "no refined frame to show", ha="center", va="center", transform=ax.transAxes)
+        ax.set_axis_off()
+        return
+    ax.imshow(ov.image, cmap="gray", vmin=0, vmax=255)
+    band = analysis.track.band
+    for r in (band.rows.start, band.rows.stop - 1):
+        ax.axhline(r, color="y", lw=0.6, ls="--")
+    ax.plot(ov.edges, ov.rows, "r.", ms=1)
+    row_tip = ov.rows[np.argmax(ov.edges)] if analysis.track.direction == "left-to-right" else ov.rows[np.argmin(ov.edges)]
+    ax.plot([ov.tip_u], [row_tip], "c+", ms=14, mew=2)
+    ax.set_title(f"frame {ov.frame}: tracked edge (red), leading edge (cyan), tracking band (yellow)", fontsize=9)
+    ax.set_axis_off()
+
+
+def report_figure(analysis: Analysis, path: str | Path) -> Path:
+    """Write the analysis' report figure (PNG) to ``path``."""
+    rh = analysis.rheology
+    fig = plt.figure(figsize=(12, 11), constrained_layout=True)
+    gs = fig.add_gridspec(3, 2, height_ratios=[0.9, 1, 1])
+    plot_overlay(fig.add_subplot(gs[0, :]), analysis)
+    plot_front(fig.add_subplot(gs[1, 0]), rh)
+    plot_velocity(fig.add_subplot(gs[1, 1]), rh)
+    plot_flow_curve(fig.add_subplot(gs[2, 0]), rh)
+    plot_viscosity(fig.add_subplot(gs[2, 1]), rh)
+    fig.suptitle(_title(analysis), fontsize=11)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return Path(path)
+
+
+def _title(analysis: Analysis) -> str:
+    rh = analysis.rheology
+    s = rh.setup
+    head = f"{analysis.source.name}: b = {s.height * 1e6:.0f} µm, w = {s.width * 1e3:.2f} mm"
+    if s.drive is not None:
+        head += f", ΔP = {s.pressure:.0f} Pa, p_c = {s.capillary_pressure:.0f} Pa"
+    if rh.fluid == "newtonian":
+        f = rh.fits["newtonian"]
+        head += f"\nη = {f.params['eta'] * 1e3:.4f} ± {f.stderr['eta'] * 1e3:.4f} mPa·s (Newtonian)"
+    elif rh.fluid == "power-law":
+        f = rh.fits["power_law"]
+        head += (f"\nK = {f.params['K']:.4g} ± {f.stderr['K']:.2g} Pa·sⁿ, n = {f.params['n']:.4f} ± "
+                 f"{f.stderr['n']:.4f} (power law)")
+    return head
