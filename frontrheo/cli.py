@@ -40,10 +40,17 @@ def setup_flags(args: argparse.Namespace) -> dict:
     return {k: getattr(args, k) for k in keys}
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors (``error: ...``, exit 2)."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="frontrheo", description="Microfluidic front rheometry from filling videos.")
+    parser = _Parser(prog="frontrheo", description="Microfluidic front rheometry from filling videos.")
     parser.add_argument("--version", action="version", version=f"frontrheo {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     a = sub.add_parser("analyze", help="analyse one recording: x(t), v, τ_w, γ̇, η / K, n")
     a.add_argument("video", help="AVI/MP4 video, multi-page TIFF, or folder of numbered images")
     add_setup_flags(a)

@@ -1,0 +1,134 @@
+"""Synthetic round trips through the tracker, and each tracking failure mode."""
+import numpy as np
+import pytest
+
+from conftest import SMALL, WATER_150, make_recording, tracking_error
+from frontrheo.analysis import analyze_video
+from frontrheo.calibration import find_channel
+from frontrheo.errors import TrackingError
+from frontrheo.synthetic import render_frames
+from frontrheo.tracking import TrackerSettings, track_front
+from frontrheo.video import open_frames
+
+from dataclasses import replace
+
+
+def track(path, **settings):
+    return track_front(open_frames(path), TrackerSettings(**settings))
+
+
+def test_mjpg_round_trip_sub_pixel(water_avi):
+    r = track(water_avi.path)
+    rms, bias = tracking_error(water_avi.truth, r.frame, r.x_px)
+    assert rms < 0.5
+    assert r.direction == "left-to-right"
+    assert "left the view" in r.end_reason
+    assert np.all(r.x_err_px > 0)
+
+
+def test_viscosity_within_one_percent(water_avi):
+    setup = replace(water_avi.setup, fps=water_avi.fps, scale=SMALL.px_per_m)
+    a = analyze_video(water_avi.path, setup)
+    assert a.rheology.fluid == "newtonian"
+    assert a.rheology.fits["newtonian"].params["eta"] == pytest.approx(1e-3, rel=0.01)
+    assert np.all(np.abs(a.rheology.segments["eta_mPa_s"] - 1.0) < 0.02)
+
+
+def test_scale_from_channel_walls(water_avi):
+    band = find_channel(next(iter(open_frames(water_avi.path))))
+    assert band.found
+    assert band.width_px / (SMALL.px_per_m * 1e-3) == pytest.approx(1.0, abs=0.006)
+
+
+def test_right_to_left_is_detected(tmp_path):
+    rec = make_recording(tmp_path / "rtl.avi", look=SMALL.with_(direction="right-to-left"))
+    r = track(rec.path)
+    assert r.direction == "right-to-left"
+    assert tracking_error(rec.truth, r.frame, r.x_px)[0] < 0.5
+
+
+def test_pinned_front_is_not_absorbed(tmp_path):
+    """The front stops for 60 frames: the frozen model keeps seeing it where it is."""
+    fps, n = 500.0, 150
+    t = np.arange(n) / fps
+    x = np.where(t < 0.03, np.nan, 0.5e-3 + 20e-3 * np.clip(t - 0.03, 0, None))
+    pin = (t > 0.1) & (t < 0.22)
+    x[pin] = x[np.flatnonzero(pin)[0]]
+    x[t >= 0.22] = x[np.flatnonzero(pin)[0]] + 20e-3 * (t[t >= 0.22] - 0.22)
+    rec = make_recording(tmp_path / "pinned.avi", x=x, frames=n, fps=fps)
+    r = track(rec.path)
+    pinned = np.isin(r.frame, np.flatnonzero(pin))
+    assert pinned.sum() == pin.sum()  # tracked through the whole pause
+    assert tracking_error(rec.truth, r.frame, r.x_px)[0] < 0.5
+    assert r.frame.max() > np.flatnonzero(pin)[-1] + 20  # and after it
+
+
+def test_slow_front(tmp_path):
+    """0.05 px per frame: far slower than MOG2's history would tolerate while learning."""
+    fps, n = 100.0, 260
+    t = np.arange(n) / fps
+    x = np.where(t < 0.1, np.nan, 1.2e-3 + 0.05e-3 * (t - 0.1))  # 0.05 px/frame at 100 px/mm
+    x[(t >= 0.1) & (t < 0.12)] = np.nan
+    x = np.where(np.isnan(x) & (t >= 0.1), 1.2e-3, x)
+    rec = make_recording(tmp_path / "slow.avi", x=x, frames=n, fps=fps)
+    r = track(rec.path)
+    assert len(r.frame) > 200
+    rms, bias = tracking_error(rec.truth, r.frame, r.x_px, skip=5)
+    assert rms < 0.5
+
+
+def test_late_entry_and_warm_up_give_no_bogus_front(tmp_path):
+    rec = make_recording(tmp_path / "late.avi", t_enter=0.1, frames=130)
+    r = track(rec.path)
+    first_visible = int(rec.truth["x_px"].first_valid_index())
+    assert r.frame.min() >= max(first_visible, TrackerSettings().warmup)
+    assert tracking_error(rec.truth, r.frame, r.x_px)[0] < 0.5
+
+
+@pytest.mark.parametrize("change", [dict(drifting_dust=25, dust_speed_px=6.0), dict(flicker=0.06),
+                                    dict(noise=8.0), dict(jitter_px=0.2)])
+def test_robust_to_nuisances(tmp_path, change):
+    rec = make_recording(tmp_path / "nuisance.avi", look=SMALL.with_(**change))
+    r = track(rec.path)
+    rms, _ = tracking_error(rec.truth, r.frame, r.x_px)
+    assert rms < 0.5 + 1.5 * change.get("jitter_px", 0.0)
+    assert "left the view" in r.end_reason
+
+
+@pytest.mark.parametrize("suffix", [".tif", ""])
+def test_tiff_stack_and_image_folder(tmp_path, suffix):
+    rec = make_recording(tmp_path / f"stack{suffix}", frames=60)
+    r = track(rec.path)
+    assert tracking_error(rec.truth, r.frame, r.x_px)[0] < 0.5
+
+
+def test_no_front_in_view(tmp_path):
+    rec = make_recording(tmp_path / "dry.avi", x=np.full(40, np.nan), frames=40)
+    with pytest.raises(TrackingError, match="no front"):
+        track(rec.path)
+
+
+def test_front_that_never_moves(tmp_path):
+    x = np.where(np.arange(60) < 20, np.nan, 2e-3)
+    rec = make_recording(tmp_path / "still.avi", x=x, frames=60)
+    with pytest.raises(TrackingError, match="never moves"):
+        track(rec.path)
+
+
+def test_refinement_beats_coarse_mask(water_avi):
+    """Sub-pixel refinement cuts the frame-to-frame scatter (the meniscus rim leaves a
+    constant forward offset of about 0.35 px, see the README)."""
+    def scatter(r):
+        rms, bias = tracking_error(water_avi.truth, r.frame, r.x_px)
+        return np.sqrt(rms**2 - bias**2)
+
+    assert scatter(track(water_avi.path)) < 0.25 * scatter(track(water_avi.path, refine=False))
+
+
+def test_renderer_tip_is_ground_truth():
+    """Sanity of the synthetic ground truth: a noise-free frame's wet pixels end at x."""
+    look = SMALL.with_(noise=0, blur_px=0, meniscus_rim=0, dust=0, vignetting=0, inlet_offset=0.0)
+    frame = next(render_frames([1.234e-3], look))
+    row = frame[look.height_px // 2].astype(float)
+    cover = (look.dry - row) / (look.dry - look.liquid)
+    assert np.clip(cover, 0, 1).sum() == pytest.approx(1.234e-3 * look.px_per_m, abs=0.02)
