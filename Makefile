@@ -21,7 +21,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
-	$(BIN)/python pipelines/accuracy_speed.py
+	$(BIN)/python pipelines/analyze_benchmark.py --out results/bench
 
 clean:
 	rm -rf results .pytest_cache

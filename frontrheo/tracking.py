@@ -271,8 +271,11 @@ class _Tracker:
         meniscus, smoothed across rows (vignetting varies slowly) and over frames; None
         until it can be measured."""
         hi = int(coarse_u) - 2 * self.s.edge_reach_px - 8
-        if hi >= 10:
-            c = np.median(sub[:, hi - 10:hi].astype(np.float32) - bg[:, hi - 10:hi], axis=1)
+        if hi < 10 and self.contrast is None:
+            hi = int(coarse_u) - 6  # the front has just entered: use the thin wet strip
+        if hi >= 4:
+            lo = max(hi - 10, 0)
+            c = np.median(sub[:, lo:hi].astype(np.float32) - bg[:, lo:hi], axis=1)
             c = median_filter(c, size=15, mode="nearest")
             self.contrast = c if self.contrast is None else 0.7 * self.contrast + 0.3 * c
         if self.contrast is None or np.median(np.abs(self.contrast)) < 2.0:

@@ -1,0 +1,157 @@
+"""Accuracy and speed of `frontrheo analyze` on synthetic recordings of known truth.
+
+Accuracy: 800×600 px MJPG videos at 200 px/mm (the thesis camera), sensor noise σ = 4
+grey levels, lamp vignetting and dust, of water in 150 and 300 µm channels at 300–500 Pa
+and of a shear-thinning fluid (n = 0.6) at 300–700 Pa. For each: front RMS error and bias
+[px] against the rendered leading edge, and the recovered η, or K and n, with the scale
+given and with the scale calibrated from the channel walls.
+
+Speed: on one 800×600 MJPG video, the raw decode rate, decode with plain full-frame MOG2
+(the thesis' method), and `analyze` end to end, in the same run.
+
+    python pipelines/analyze_benchmark.py [--quick] [--out results/bench]
+"""
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from frontrheo.analysis import analyze_video
+from frontrheo.config import build_setup
+from frontrheo.output import write_results
+from frontrheo.synthetic import Look, filling_trace, synthesize
+from frontrheo.theory import front_velocity
+from frontrheo.video import open_frames
+
+LOOK = Look(width_px=800, height_px=600, px_per_m=200e3, noise=4.0)
+WATER = (1e-3, 1.0)
+XANTHAN = (0.1, 0.6)
+
+
+def cases(quick: bool):
+    water = [("150um", "2cm:125um", p) for p in (300, 400, 500)] + [("300um", "2cm:250um", p) for p in (300, 400, 500)]
+    thinning = [("300um", "1cm:250um", p) for p in (300, 500, 700)]
+    if quick:
+        water, thinning = water[2:3], thinning[1:2]
+    for fluid, group in ((WATER, water), (XANTHAN, thinning)):
+        for height, tube, p in group:
+            yield f"{'water' if fluid is WATER else 'n0.6'}_{height}_{p}Pa", {
+                "height": height, "pressure": f"{p}Pa", "tube": [tube], "inlet_offset": "0.5mm"}, fluid
+
+
+def render_case(path: Path, keys: dict, fluid, look: Look, px_per_frame: float = 5.0):
+    """Render a case at a frame rate giving ~``px_per_frame`` at the entry, until the front leaves."""
+    setup = build_setup(keys)
+    K, n = fluid
+    v0 = float(front_velocity(setup.inlet_offset, setup.drive, K, n, setup.channel, setup.tubes))
+    fps = float(np.clip(round(v0 * look.px_per_m / px_per_frame), 20, 1000))
+    t_enter = 15 / fps
+    x_end = setup.inlet_offset + look.width_px / look.px_per_m
+    t, x = filling_trace(setup, K, n, fps, 2000, t_enter)
+    frames = min(int(np.argmax(x > x_end)) + 10 if np.any(x > x_end) else 2000, 2000)
+    t, x = t[:frames], x[:frames]
+    truth = synthesize(path, t, x, look.with_(inlet_offset=setup.inlet_offset), fps)
+    return replace(setup, fps=fps), truth
+
+
+def accuracy(workdir: Path, quick: bool) -> pd.DataFrame:
+    rows = []
+    look = LOOK.with_(width_px=400, height_px=300, px_per_m=100e3) if quick else LOOK
+    for k, (name, keys, fluid) in enumerate(cases(quick)):
+        setup, truth = render_case(workdir / f"{name}.avi", keys, fluid, look.with_(seed=k))
+        for scale_mode in ("given", "walls"):
+            s = replace(setup, scale=look.px_per_m if scale_mode == "given" else None)
+            a = analyze_video(workdir / f"{name}.avi", s)
+            rh = a.rheology
+            g = truth.set_index("frame").loc[a.track.frame, "x_px"].to_numpy()
+            err = a.track.x_px - g
+            row = {"case": name, "scale": scale_mode, "frames": len(truth), "fps": setup.fps,
+                   "tracked": len(err), "rms_px": float(np.sqrt(np.mean(err**2))), "bias_px": float(np.mean(err)),
+                   "px_per_mm": a.px_per_m * 1e-3, "fluid_found": rh.fluid, "segments": len(rh.segments)}
+            K, n = fluid
+            if n == 1.0:
+                eta = rh.fits["newtonian"].params["eta"]
+                row.update(eta_mPa_s=eta * 1e3, eta_err_pct=100 * (eta / K - 1),
+                           eta_stderr_mPa_s=rh.fits["newtonian"].stderr["eta"] * 1e3)
+            else:
+                pf = rh.fits["power_law"].params
+                row.update(n_fit=pf["n"], n_err=pf["n"] - n, K_fit=pf["K"], K_err_pct=100 * (pf["K"] / K - 1))
+                if "flow_curve" in rh.fits:
+                    fc = rh.fits["flow_curve"].params
+                    row.update(n_flow_curve=fc["n"], K_flow_curve_err_pct=100 * (fc["K"] / K - 1))
+            rows.append(row)
+            print(_line(row), flush=True)
+    return pd.DataFrame(rows)
+
+
+def _line(row: dict) -> str:
+    head = f"{row['case']:>18} scale={row['scale']:<5} rms={row['rms_px']:.3f}px bias={row['bias_px']:+.3f}px"
+    if "eta_err_pct" in row:
+        return head + f"  η={row['eta_mPa_s']:.4f} mPa·s ({row['eta_err_pct']:+.2f} %)"
+    return head + f"  n={row['n_fit']:.4f} ({row['n_err']:+.4f})  K {row['K_err_pct']:+.2f} %"
+
+
+def speed(workdir: Path, quick: bool) -> pd.DataFrame:
+    """Decode, plain MOG2 and analyze rates on one 800×600 MJPG video, same run."""
+    frames = 120 if quick else 600
+    setup = build_setup({"height": "150um", "pressure": "400Pa", "tube": ["5cm:125um"], "inlet_offset": "0.5mm"})
+    fps = 1000.0
+    t, x = filling_trace(setup, 1e-3, 1.0, fps, frames, 0.02)
+    x = setup.inlet_offset + (x - setup.inlet_offset) * (0.8 * 4e-3 / np.nanmax(x))  # stays in view
+    path = workdir / "speed.avi"
+    synthesize(path, t, x, LOOK, fps)
+    rates = {}
+    cap = cv2.VideoCapture(str(path))
+    t0 = time.perf_counter()
+    n = 0
+    while cap.read()[0]:
+        n += 1
+    rates["decode_fps"] = n / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    n = sum(1 for _ in open_frames(path))
+    rates["decode_gray_fps"] = n / (time.perf_counter() - t0)
+    mog = cv2.createBackgroundSubtractorMOG2(detectShadows=False)
+    t0 = time.perf_counter()
+    for f in open_frames(path):
+        mask = mog.apply(f)
+        cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    rates["plain_mog2_fps"] = n / (time.perf_counter() - t0)
+    s = replace(setup, fps=fps, scale=LOOK.px_per_m)
+    t0 = time.perf_counter()
+    a = analyze_video(path, s)
+    rates["analyze_fps"] = a.track.frames_read / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    a = analyze_video(path, s)
+    write_results(a, workdir / "speed_results")
+    rates["analyze_and_write_fps"] = a.track.frames_read / (time.perf_counter() - t0)
+    rates["tracking_loop_fps"] = a.frames_per_s
+    rates["frames"] = a.track.frames_read
+    rates["analyze_over_decode"] = rates["analyze_fps"] / rates["decode_gray_fps"]
+    for k, v in rates.items():
+        print(f"{k:>24}: {v:.2f}" if isinstance(v, float) else f"{k:>24}: {v}")
+    return pd.DataFrame([rates])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="two small cases and a short speed run (CI smoke test)")
+    ap.add_argument("--out", type=Path, default=Path("results/bench"))
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        acc = accuracy(Path(tmp), args.quick)
+        spd = speed(Path(tmp), args.quick)
+    acc.to_csv(args.out / "analyze_accuracy.csv", index=False, float_format="%.6g")
+    spd.to_csv(args.out / "analyze_speed.csv", index=False, float_format="%.6g")
+    print(f"written {args.out}/analyze_accuracy.csv, analyze_speed.csv")
+
+
+if __name__ == "__main__":
+    main()

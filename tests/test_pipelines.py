@@ -1,0 +1,21 @@
+"""Smoke runs of the benchmark pipelines in their --quick mode."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_analyze_benchmark_quick(tmp_path):
+    proc = subprocess.run([sys.executable, str(ROOT / "pipelines" / "analyze_benchmark.py"), "--quick",
+                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    acc = pd.read_csv(tmp_path / "analyze_accuracy.csv")
+    assert (acc["rms_px"] < 0.5).all()
+    given = acc[acc["scale"] == "given"]
+    assert given["eta_err_pct"].abs().max() < 1.0
+    assert given["n_err"].abs().max() < 0.02
+    speed = pd.read_csv(tmp_path / "analyze_speed.csv")
+    assert speed["analyze_fps"].iloc[0] > 0
