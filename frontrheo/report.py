@@ -13,6 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 
 from .analysis import Analysis, Rheology  # noqa: E402
 from .theory import front_velocity  # noqa: E402
@@ -71,6 +72,9 @@ def plot_flow_curve(ax, rh: Rheology, label: str = "γ̇_w (Rabinowitsch–Moone
         ax.plot(g, K * g**n, "k-", lw=1, label=f"τ = K γ̇ⁿ: K = {K:.3g} Pa·sⁿ, n = {n:.3f}")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(FormatStrFormatter("%g"))
+        axis.set_minor_formatter(FormatStrFormatter("%g"))
     ax.set_xlabel("wall shear rate [1/s]")
     ax.set_ylabel("τ_w [Pa]")
     ax.legend(fontsize=8)
@@ -133,9 +137,9 @@ def _title(analysis: Analysis) -> str:
         head += f", ΔP = {s.pressure:.0f} Pa, p_c = {s.capillary_pressure:.0f} Pa"
     if rh.fluid == "newtonian":
         f = rh.fits["newtonian"]
-        head += f"\nη = {f.params['eta'] * 1e3:.4f} ± {f.stderr['eta'] * 1e3:.4f} mPa·s (Newtonian)"
+        head += f"\nη = {f.params['eta'] * 1e3:.4f} ± {f.stderr['eta'] * 1e3:.2g} mPa·s (Newtonian)"
     elif rh.fluid == "power-law":
         f = rh.fits["power_law"]
         head += (f"\nK = {f.params['K']:.4g} ± {f.stderr['K']:.2g} Pa·sⁿ, n = {f.params['n']:.4f} ± "
-                 f"{f.stderr['n']:.4f} (power law)")
+                 f"{f.stderr['n']:.2g} (power law)")
     return head

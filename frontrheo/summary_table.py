@@ -26,16 +26,16 @@ def format_summary(analysis: Analysis, out: Path | None = None) -> str:
     f = rh.fits
     if rh.fluid == "newtonian":
         nf = f["newtonian"]
-        lines.append(f"  η = {nf.params['eta'] * 1e3:.4f} ± {nf.stderr['eta'] * 1e3:.4f} mPa·s "
+        lines.append(f"  η = {nf.params['eta'] * 1e3:.4f} ± {nf.stderr['eta'] * 1e3:.2g} mPa·s "
                      f"(closed-form x(t) fit; R² = {nf.r_squared:.6f}, MSE = {nf.mse * 1e6:.3g} mm²)")
     if "power_law" in f:
         pf = f["power_law"]
         lines.append(f"  power law: K = {pf.params['K']:.4g} ± {pf.stderr['K']:.2g} Pa·sⁿ, "
-                     f"n = {pf.params['n']:.4f} ± {pf.stderr['n']:.4f} (front ODE fit, tube included; "
+                     f"n = {pf.params['n']:.4f} ± {pf.stderr['n']:.2g} (front ODE fit, tube included; "
                      f"R² = {pf.r_squared:.6f})")
     if "flow_curve" in f:
         fc = f["flow_curve"]
-        lines.append(f"  flow curve: K = {fc.params['K']:.4g} Pa·sⁿ, n = {fc.params['n']:.4f} ± {fc.stderr['n']:.4f}")
+        lines.append(f"  flow curve: K = {fc.params['K']:.4g} Pa·sⁿ, n = {fc.params['n']:.4f} ± {fc.stderr['n']:.2g}")
     ef = f["exponent"]
     lines.append(f"  front exponent x ∝ t^m: m = {ef.params['m']:.4f} → n = m/(1−m) = {ef.params['n']:.3f} "
                  f"(tube share of resistance {ef.params['tube_share']:.0%})")

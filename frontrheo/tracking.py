@@ -174,13 +174,12 @@ class _Tracker:
             self.bg = (self.bg_sum / self.s.warmup).astype(np.float32)
         mask = self.mog.apply(small, learningRate=0)
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, self.kernel)
-        blob = self._front_blob(mask, k)
-        if blob is None:
+        lead_s = self._front_blob(mask, k)
+        if lead_s is None:
             if self.lead_s is not None and k - self.last_k > self.s.lost_frames:
                 self.end_reason = f"front lost after frame {self.last_k}"
                 return False
             return True
-        lead_s = blob
         ds = self.s.downscale
         coarse_u = (lead_s + 0.5) * ds - 0.5
         if coarse_u >= self.w - 1 - (self.s.edge_reach_px + ds + 2):
