@@ -58,7 +58,24 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--quiet", action="store_true", help="no progress bar or summary table")
     a.add_argument("--debug", action="store_true", help="show tracebacks")
     a.set_defaults(func=cmd_analyze)
+    b = sub.add_parser("batch", help="analyse a folder or manifest of recordings; replicate statistics per group")
+    b.add_argument("source", help="folder of recordings (with sidecars) or manifest CSV (video, group, setup columns)")
+    add_setup_flags(b)
+    b.add_argument("-o", "--out", help="output folder (default results/SOURCE-name)")
+    b.add_argument("--jobs", type=int, help="local worker processes (default: all cores; 1: in this process)")
+    b.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler instead")
+    b.add_argument("--quiet", action="store_true", help="no progress bar or summary table")
+    b.add_argument("--debug", action="store_true", help="show tracebacks")
+    b.set_defaults(func=_lazy("batch", "cmd_batch"))
     return parser
+
+
+def _lazy(module: str, name: str):
+    """A command function imported when it runs, so that ``--help`` stays fast."""
+    def run(args: argparse.Namespace) -> int:
+        import importlib
+        return getattr(importlib.import_module(f"frontrheo.{module}"), name)(args)
+    return run
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:

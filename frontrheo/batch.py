@@ -1,0 +1,385 @@
+"""``frontrheo batch``: analyse many recordings, in parallel, with replicate statistics.
+
+Input is a folder of recordings (video files, TIFF stacks, folders of numbered images,
+each with an optional sidecar TOML) or a manifest CSV::
+
+    video,group,height,pressure,tube,fps
+    rec/a1.avi,water-300Pa,150um,300Pa,1cm:125um,500
+    rec/a2.avi,water-300Pa,150um,300Pa,1cm:125um,500
+
+``video`` is required (relative to the manifest's folder), ``group`` is optional, every
+other column is a setup key of :mod:`frontrheo.config` (several tubes separated by ``;``;
+empty cells are ignored). A recording's setup is its sidecar, overridden by its manifest
+row, overridden by the command-line flags. Its group is the manifest's ``group``, else
+``<height>um_<pressure>Pa`` from the resolved setup.
+
+Each recording is analysed by :func:`frontrheo.analysis.analyze_video`, as ``analyze``
+does, into ``OUT/recordings/<stem>/`` (:func:`frontrheo.output.write_results`, atomic),
+and then ``input.sha256`` (video bytes + resolved setup + frontrheo version) is written
+there as the completion mark: a re-run skips recordings whose mark matches and redoes the
+rest, so an interrupted batch resumes where it stopped. A recording that fails for bad
+input (a :class:`~frontrheo.errors.FrontrheoError`) gets ``recordings/<stem>.failed.json``
+with its hash and reason instead, and is not retried until its video or setup changes;
+unexpected errors and lost workers are retried on every run.
+
+Recordings run on a :class:`distributed.LocalCluster` with one single-threaded worker
+process per core (``--jobs``; ``--jobs 1`` runs in this process), or on an existing
+cluster (``--scheduler ADDRESS``; the workers must see the same paths). Workers return
+a small status dict; the results stay on disk.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import logging
+import os
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import pandas as pd
+
+from . import __version__
+from .config import KEYS, Setup, resolve_setup
+from .errors import FrontrheoError, SetupError
+from .groups import estimate_stats, mean_front, segment_stats
+
+log = logging.getLogger(__name__)
+
+VIDEO_SUFFIXES = {".avi", ".mp4", ".mov", ".mkv", ".tif", ".tiff"}
+HASH_FILE = "input.sha256"
+FAILED_SUFFIX = ".failed.json"
+TABLE_COLUMNS = ["recording", "group", "status", "reason", "result", "seconds", "fluid", "eta_mPa_s",
+                 "K_Pa_sn", "n", "r_squared", "segments"]
+
+
+@dataclass(frozen=True)
+class Job:
+    """One recording of a batch: its absolute path, result folder name, group, and its
+    resolved setup with the input hash (or why the setup could not be resolved)."""
+
+    recording: Path
+    name: str
+    group: str
+    setup: Setup | None = None
+    digest: str | None = None
+    error: str | None = None
+
+
+def find_jobs(source: str | Path, flags: dict) -> list[Job]:
+    """The recordings of a folder or manifest CSV, each with its setup (see module docstring)."""
+    source = Path(source)
+    if source.is_dir():
+        rows = [({"video": p}, None) for p in _recordings_in(source)]
+    elif source.suffix.lower() == ".csv" and source.is_file():
+        rows = _manifest_rows(source)
+    else:
+        raise SetupError(f"{source}: not a folder of recordings or a manifest .csv")
+    if not rows:
+        raise SetupError(f"{source}: no recordings found ({', '.join(sorted(VIDEO_SUFFIXES))} or image folders)")
+    names = [Path(r["video"]).stem for r, _ in rows]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise SetupError(f"{source}: several recordings named {', '.join(dup)}: result folders would clash")
+    given = {k: v for k, v in flags.items() if v is not None and v != []}
+    return [_job(Path(r.pop("video")).resolve(), name, group, {**r, **given})
+            for (r, group), name in zip(rows, names)]
+
+
+def _recordings_in(folder: Path) -> list[Path]:
+    out = []
+    for p in sorted(folder.iterdir()):
+        if p.name.startswith("."):
+            continue
+        if p.is_file() and p.suffix.lower() in VIDEO_SUFFIXES:
+            out.append(p)
+        elif p.is_dir() and any(c.suffix.lower() in {".png", ".tif", ".tiff", ".bmp", ".jpg", ".jpeg"}
+                                for c in p.iterdir()):
+            out.append(p)
+    return out
+
+
+def _manifest_rows(path: Path) -> list[tuple[dict, str | None]]:
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        header = [h.strip() for h in reader.fieldnames or []]
+        if "video" not in header:
+            raise SetupError(f"{path}: manifest needs a 'video' column (has: {', '.join(header) or 'nothing'})")
+        unknown = [h for h in header if h not in ("video", "group") and h.replace("-", "_") not in KEYS]
+        if unknown:
+            raise SetupError(f"{path}: unknown manifest column(s) {', '.join(unknown)} "
+                             f"(known: video, group, {', '.join(KEYS)})")
+        rows = []
+        for raw in reader:
+            row = {k.strip(): v.strip() for k, v in raw.items() if k and v and v.strip()}
+            if "video" not in row:
+                continue
+            if "tube" in row:
+                row["tube"] = [t.strip() for t in row["tube"].split(";") if t.strip()]
+            video = Path(row["video"])
+            row["video"] = video if video.is_absolute() else path.parent / video
+            rows.append((row, row.pop("group", None)))
+    return rows
+
+
+def _job(recording: Path, name: str, group: str | None, values: dict) -> Job:
+    try:
+        setup = resolve_setup(recording, values)
+        digest = input_hash(recording, setup)
+    except (FrontrheoError, OSError) as exc:
+        return Job(recording, name, group or "unknown", error=str(exc))
+    return Job(recording, name, group or default_group(setup), setup, digest)
+
+
+def default_group(setup: Setup) -> str:
+    """``150um_500Pa`` (height and pressure) for recordings without a manifest group."""
+    pressure = "no-pressure" if setup.pressure is None else f"{setup.pressure:g}Pa"
+    return f"{setup.height * 1e6:g}um_{pressure}"
+
+
+def input_hash(recording: Path, setup: Setup) -> str:
+    """sha256 of the recording's bytes (an image folder: its file names and bytes), the
+    resolved setup (:meth:`Setup.describe`) and the frontrheo version."""
+    h = hashlib.sha256()
+    files = sorted(p for p in recording.iterdir() if p.is_file()) if recording.is_dir() else [recording]
+    for p in files:
+        h.update(p.name.encode() + b"\0")
+        with open(p, "rb") as fh:
+            for chunk in iter(lambda: fh.read(1 << 20), b""):
+                h.update(chunk)
+    h.update(json.dumps(setup.describe(), sort_keys=True).encode())
+    h.update(__version__.encode())
+    return h.hexdigest()
+
+
+def analyse_recording(job: Job, folder: Path) -> dict:
+    """Worker: analyse ``job`` into ``folder`` and write its completion mark.
+
+    Returns the row of the batch table; never raises for a bad recording.
+    """
+    from .analysis import analyze_video, summary
+    from .output import write_results
+
+    started = time.perf_counter()
+    failed_mark = folder.with_name(folder.name + FAILED_SUFFIX)
+    try:
+        analysis = analyze_video(job.recording, job.setup)
+        write_results(analysis, folder)
+        _write_text(folder / HASH_FILE, job.digest + "\n")
+        failed_mark.unlink(missing_ok=True)
+        status, reason, summ = "ok", "", summary(analysis)
+    except FrontrheoError as exc:  # bad input: the same input fails the same way
+        status, reason, summ = "failed", str(exc), {}
+        shutil.rmtree(folder, ignore_errors=True)  # results of an earlier input are not current
+        _write_text(failed_mark, json.dumps({"input_sha256": job.digest, "reason": reason}) + "\n")
+    except Exception as exc:  # a crash in one recording must not stop the batch
+        status, reason, summ = "failed", f"unexpected {type(exc).__name__}: {exc}", {}
+    return _row(job, status, reason, folder if status == "ok" else None, summ, time.perf_counter() - started)
+
+
+def run_batch(jobs: list[Job], out: str | Path, n_workers: int | None = None, scheduler: str | None = None,
+              progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
+    """Analyse the jobs not yet current in ``out`` and return the batch table (one row per
+    recording: status ``ok``, ``current`` (skipped, results up to date) or ``failed``;
+    a failure of unchanged input is reported again without redoing it)."""
+    out = Path(out).resolve()
+    results = out / "recordings"
+    results.mkdir(parents=True, exist_ok=True)
+    for stale in results.glob(".*"):  # temporary folders of an interrupted write
+        shutil.rmtree(stale, ignore_errors=True)
+    rows: dict[str, dict] = {}
+    todo = []
+    for job in jobs:
+        folder = results / job.name
+        if job.error is not None:
+            rows[job.name] = _row(job, "failed", job.error, None, {}, 0.0)
+        elif _is_current(folder, job.digest):
+            rows[job.name] = _row(job, "current", "", folder, _read_summary(folder), 0.0)
+        elif (reason := _known_failure(folder, job.digest)) is not None:
+            rows[job.name] = _row(job, "failed", reason, None, {}, 0.0)
+        else:
+            todo.append((job, folder))
+    for done, row in enumerate(_execute(todo, n_workers, scheduler)):
+        rows[row["recording"]] = row
+        if progress:
+            progress(done, len(todo))
+    return pd.DataFrame([rows[j.name] for j in jobs], columns=TABLE_COLUMNS)
+
+
+def _execute(todo: list, n_workers: int | None, scheduler: str | None):
+    """Yield the table rows of the analysed jobs as they finish."""
+    if not todo:
+        return
+    n_workers = n_workers or os.cpu_count() or 1
+    if scheduler is None and n_workers == 1:
+        for job, folder in todo:
+            yield analyse_recording(job, folder)
+        return
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    try:
+        with Client(cluster if cluster is not None else scheduler) as client:
+            futures = {client.submit(analyse_recording, job, folder, pure=False): job for job, folder in todo}
+            for fut in as_completed(futures):
+                try:
+                    yield fut.result()
+                except Exception as exc:  # the worker died (killed, out of memory, ...)
+                    yield _row(futures[fut], "failed", f"worker lost: {type(exc).__name__}: {exc}", None, {}, 0.0)
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def _row(job: Job, status: str, reason: str, folder: Path | None, summ: dict, seconds: float) -> dict:
+    eta = summ.get("eta_Pa_s")
+    return {"recording": job.name, "group": job.group, "status": status, "reason": reason,
+            "result": "" if folder is None else f"recordings/{job.name}", "seconds": round(seconds, 3),
+            "fluid": summ.get("fluid"), "eta_mPa_s": None if eta is None else eta * 1e3,
+            "K_Pa_sn": summ.get("K_Pa_sn"), "n": summ.get("n"), "r_squared": summ.get("r_squared"),
+            "segments": summ.get("segments")}
+
+
+def _is_current(folder: Path, digest: str) -> bool:
+    mark = folder / HASH_FILE
+    return mark.is_file() and mark.read_text().strip() == digest
+
+
+def _known_failure(folder: Path, digest: str) -> str | None:
+    """The reason of an earlier failure of the same input, or None."""
+    mark = folder.with_name(folder.name + FAILED_SUFFIX)
+    if not mark.is_file():
+        return None
+    data = json.loads(mark.read_text())
+    return data["reason"] if data.get("input_sha256") == digest else None
+
+
+def _read_summary(folder: Path) -> dict:
+    with open(folder / "summary.json") as fh:
+        return json.load(fh)
+
+
+def group_statistics(table: pd.DataFrame, out: str | Path) -> dict[str, dict]:
+    """Per group of successful recordings: estimate statistics, the mean front and the
+    per-segment statistics, from the per-recording results under ``out``."""
+    out = Path(out)
+    groups: dict[str, dict] = {}
+    good = table[table["status"].isin(["ok", "current"])]
+    for group, part in good.groupby("group", sort=True):
+        folders = [out / r for r in part["result"]]
+        summaries = [_read_summary(f) for f in folders]
+        fronts = [pd.read_csv(f / "front.csv") for f in folders]
+        front, x_ref = mean_front(fronts)
+        inputs = summaries[0]["inputs"]
+        stats = {"group": group, "height_um": inputs["height_um"], "pressure_Pa": inputs["pressure_Pa"],
+                 **estimate_stats(summaries), "n_failed": int((table["group"] == group).sum() - len(part)),
+                 "x_ref_mm": x_ref, "recordings": list(part["recording"])}
+        groups[group] = {"stats": stats, "front": front,
+                         "segments": segment_stats([pd.read_csv(f / "segments.csv") for f in folders])}
+    return groups
+
+
+def write_batch_outputs(table: pd.DataFrame, groups: dict[str, dict], out: str | Path) -> None:
+    """batch.csv, groups.csv/.json, group_fronts.csv, group_segments.csv, batch_report.png,
+    each replaced atomically."""
+    from .batch_report import batch_figure
+    from .output import write_json
+
+    out = Path(out)
+    _atomic(out / "batch.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
+    stats = [g["stats"] for g in groups.values()]
+    columns = [k for k in (stats[0] if stats else {}) if k != "recordings"]
+    _atomic(out / "groups.csv", lambda p: pd.DataFrame(stats, columns=columns).to_csv(p, index=False, float_format="%.6g"))
+    _atomic(out / "group_fronts.csv", lambda p: _stacked(groups, "front").to_csv(p, index=False, float_format="%.6g"))
+    _atomic(out / "group_segments.csv",
+            lambda p: _stacked(groups, "segments").to_csv(p, index=False, float_format="%.6g"))
+    doc = {"software": "frontrheo", "version": __version__,
+           "groups": [{**g["stats"], "segments": _records(g["segments"])} for g in groups.values()]}
+    _atomic(out / "groups.json", lambda p: write_json(p, doc))
+    _atomic(out / "batch_report.png", lambda p: batch_figure(groups, p))
+
+
+def _stacked(groups: dict[str, dict], key: str) -> pd.DataFrame:
+    parts = [g[key].assign(group=name) for name, g in groups.items()]
+    if not parts:
+        return pd.DataFrame(columns=["group"])
+    data = pd.concat(parts, ignore_index=True)
+    return data[["group", *[c for c in data if c != "group"]]]
+
+
+def _records(table: pd.DataFrame) -> list[dict]:
+    return [{k: (None if isinstance(v, float) and v != v else v) for k, v in row.items()}
+            for row in table.to_dict(orient="records")]
+
+
+def _atomic(path: Path, write: Callable[[Path], object]) -> None:
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _write_text(path: Path, text: str) -> None:
+    _atomic(path, lambda p: p.write_text(text))
+
+
+def format_batch(table: pd.DataFrame, groups: dict[str, dict], out: Path) -> str:
+    """The terminal summary: one line per recording, one per group."""
+    lines = [f"frontrheo batch — {len(table)} recordings, "
+             + ", ".join(f"{(table['status'] == s).sum()} {s}" for s in ("ok", "current", "failed"))]
+    for _, r in table.iterrows():
+        est = _estimate_text(r.get("eta_mPa_s"), r.get("K_Pa_sn"), r.get("n"), r.get("fluid"))
+        lines.append(f"  {r['recording']:<24} {r['group']:<18} {r['status']:<8} {est}{r['reason']}")
+    for name, g in groups.items():
+        s = g["stats"]
+        if s["fluid"] == "newtonian" and s["eta_mPa_s"] is not None:
+            est = f"η = {s['eta_mPa_s']:.4f} ± {_fmt(s['eta_std_mPa_s'])} mPa·s"
+        else:
+            est = f"K = {_fmt(s['K_Pa_sn'])} ± {_fmt(s['K_std_Pa_sn'])} Pa·sⁿ, n = {_fmt(s['n'])} ± {_fmt(s['n_std'])}"
+        lines.append(f"  group {name}: {s['n_replicates']} replicates ({s['fluid']}), {est}")
+    lines.append(f"  written: {out}/ (batch.csv, groups.csv, groups.json, group_fronts.csv, "
+                 "group_segments.csv, batch_report.png, recordings/)")
+    return "\n".join(lines)
+
+
+def _estimate_text(eta, K, n, fluid) -> str:
+    if fluid == "newtonian" and pd.notna(eta):
+        return f"η = {eta:.4f} mPa·s  "
+    if fluid == "power-law" and pd.notna(K):
+        return f"K = {K:.4g} Pa·sⁿ, n = {n:.3f}  "
+    return ""
+
+
+def _fmt(v) -> str:
+    return "–" if v is None or v != v else f"{v:.4g}"
+
+
+def cmd_batch(args) -> int:
+    """``frontrheo batch SOURCE``: exit 0 when every recording succeeded, 1 otherwise."""
+    from .cli import setup_flags
+    from .progress import Progress
+
+    source = Path(args.source)
+    out = Path(args.out) if args.out else Path("results") / (source.stem if source.is_file() else source.name)
+    if args.jobs is not None and args.jobs < 1:
+        raise SetupError(f"--jobs must be at least 1, got {args.jobs}")
+    jobs = find_jobs(source, setup_flags(args))
+    import distributed  # noqa: F401  (importing it sets its loggers' levels: override them after)
+
+    for name in ("frontrheo", "distributed"):  # per-recording and cluster chatter
+        logging.getLogger(name).setLevel(logging.WARNING)
+    with Progress("recordings", quiet=args.quiet) as bar:
+        table = run_batch(jobs, out, args.jobs, args.scheduler, progress=bar.update)
+    groups = group_statistics(table, out)
+    write_batch_outputs(table, groups, out)
+    if not args.quiet:
+        print(format_batch(table, groups, out))
+    return 0 if (table["status"] != "failed").all() else 1
