@@ -1,0 +1,275 @@
+"""Speed against accuracy of front trackers on synthetic recordings of known x(t) and η.
+
+Methods, each at a few settings (:data:`METHODS`):
+
+* ``thesis`` — plain MOG2 on full frames, thesis §6.3 (:func:`frontrheo.baselines.track_thesis_mog2`),
+  full resolution, binned 2×2, and cropped to the channel band;
+* ``project`` — :func:`frontrheo.tracking.track_front` at ``downscale`` 1, 2 (default) and
+  4, and without sub-pixel refinement;
+* ``profile`` — the band's intensity profile against a fixed reference
+  (:func:`frontrheo.baselines.track_profile`): whole band, the central 30 % of it, and
+  whole-pixel.
+
+Recordings: the water cases of ``analyze_benchmark.py`` (150 and 300 µm channels,
+300–500 Pa), 800×600 px MJPG at 200 px/mm, ~5 px/frame at entry. For every method and
+recording: front RMS error and bias [px] against the rendered leading edge, coverage,
+gross errors, η from :func:`frontrheo.analysis.analyze_trace` and its error [%], and the
+end-to-end rate (decode in a prefetch thread + tracking, frames/s), timed ``--repeats``
+times and reported as the best, with the spread. Writes ``tracking_speed_accuracy.csv``
+(every method × recording × repeat), ``tracking_speed_accuracy_summary.csv`` (one row per
+method) and ``tracking_speed_accuracy.png`` (error against throughput, Pareto front marked).
+
+    python pipelines/tracking_speed_accuracy.py [--quick] [--out results/bench] [--repeats 3]
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import os
+import platform
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+import pandas as pd
+
+from analyze_benchmark import LOOK, cases, render_case
+from frontrheo.analysis import analyze_trace
+from frontrheo.baselines import track_profile, track_thesis_mog2
+from frontrheo.calibration import ChannelBand, find_channel
+from frontrheo.config import Setup
+from frontrheo.errors import FrontrheoError
+from frontrheo.kinematics import FrontTrace
+from frontrheo.tracking import TrackerSettings, TrackResult, track_front
+from frontrheo.video import open_frames, prefetch
+
+#: a reported position farther than this from the truth [px] is a gross error (front lost)
+GROSS_PX = 8.0
+#: fraction of the frames with the front in view that must carry a position
+MIN_COVERAGE = 0.9
+#: η within this [%] of the truth, and no gross error, and the coverage: the method passes
+ETA_TOL_PCT = 2.0
+
+
+@dataclass(frozen=True)
+class Method:
+    """A tracker at one setting: ``track(frames, direction)`` → TrackResult."""
+
+    name: str
+    family: str
+    track: Callable[[Iterable[np.ndarray], str], TrackResult]
+
+
+def _with_band(tracker, **settings):
+    """A tracker that gets the channel band found on the first frame."""
+    def track(frames, direction):
+        frames = iter(frames)
+        first = next(frames)
+        return tracker(itertools.chain([first], frames), direction=direction, band=find_channel(first), **settings)
+    return track
+
+
+def _project(**settings):
+    return lambda frames, direction: track_front(frames, TrackerSettings(direction=direction, **settings))
+
+
+METHODS = (
+    Method("thesis full", "thesis", lambda frames, direction: track_thesis_mog2(frames, direction)),
+    Method("thesis full /2", "thesis", lambda frames, direction: track_thesis_mog2(frames, direction, downscale=2)),
+    Method("thesis band", "thesis", _with_band(track_thesis_mog2)),
+    Method("project ds1", "project", _project(downscale=1)),
+    Method("project ds2", "project", _project(downscale=2)),
+    Method("project ds4", "project", _project(downscale=4)),
+    Method("project ds2 coarse", "project", _project(downscale=2, refine=False)),
+    Method("profile band", "profile", _with_band(track_profile)),
+    Method("profile axis", "profile", _with_band(track_profile, axis_frac=0.3)),
+    Method("profile band whole-px", "profile", _with_band(track_profile, subpixel=False)),
+)
+
+
+def score(result: TrackResult | None, truth_px: np.ndarray, width_px: int, setup: Setup, px_per_m: float,
+          fps: float, eta: float) -> dict:
+    """Accuracy of one tracking against the truth.
+
+    ``truth_px`` is the rendered leading edge of every frame [px from the inlet-side
+    edge, NaN out of view]. Errors are taken over the frames with the front between 6 px
+    and ``width_px`` − 16 px (the project's tracker stops ~10 px before the far edge).
+    The method's own positions become a trace (t = frame/fps, x = inlet offset +
+    x_px/px_per_m) for :func:`analyze_trace`. ``lost`` is a gross error (> GROSS_PX,
+    also where the front is not in view) or coverage below MIN_COVERAGE; ``passed`` is
+    not lost with |η error| ≤ ETA_TOL_PCT.
+    """
+    window = np.flatnonzero((truth_px >= 6) & (truth_px <= width_px - 16))
+    out = dict(rms_px=np.nan, bias_px=np.nan, max_err_px=np.nan, coverage=0.0, gross=0, points=0,
+               eta_mPa_s=np.nan, eta_err_pct=np.nan, lost=True, passed=False, note="")
+    if result is None:
+        out["note"] = "no trace"
+        return out
+    err_all = result.x_px - truth_px[result.frame]
+    gross = int(np.sum(~(np.abs(err_all) <= GROSS_PX)))  # NaN truth (front out of view) counts
+    inside = np.isin(result.frame, window)
+    err = err_all[inside]
+    out.update(points=int(len(result.frame)), gross=gross, coverage=float(inside.sum() / max(len(window), 1)))
+    if err.size:
+        out.update(rms_px=float(np.sqrt(np.mean(err**2))), bias_px=float(np.mean(err)),
+                   max_err_px=float(np.max(np.abs(err))))
+    trace = FrontTrace(result.frame, result.frame / fps, setup.inlet_offset + result.x_px / px_per_m,
+                       result.x_err_px / px_per_m)
+    try:
+        est = analyze_trace(trace, setup).fits["newtonian"].params["eta"]
+    except (FrontrheoError, ValueError) as exc:
+        out["note"] = f"analysis failed: {exc}"
+        est = np.nan
+    out.update(eta_mPa_s=est * 1e3, eta_err_pct=100.0 * (est / eta - 1.0))
+    out["lost"] = bool(gross > 0 or out["coverage"] < MIN_COVERAGE)
+    out["passed"] = bool(not out["lost"] and abs(out["eta_err_pct"]) <= ETA_TOL_PCT)
+    return out
+
+
+def run_method(method: Method, frames: Iterable[np.ndarray], direction: str) -> tuple[TrackResult | None, str]:
+    """The method's result, or None and the reason it raised."""
+    try:
+        return method.track(frames, direction), ""
+    except FrontrheoError as exc:
+        return None, str(exc)
+
+
+def machine() -> str:
+    """CPU model, core count and load, for the record."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return f"{cpu}, {os.cpu_count()} cores, load {load:.1f}"
+
+
+def measure(workdir: Path, quick: bool, repeats: int) -> pd.DataFrame:
+    look = LOOK.with_(width_px=400, height_px=300, px_per_m=100e3) if quick else LOOK
+    water = [c for c in cases(quick) if c[2][1] == 1.0]
+    rows = []
+    for k, (name, keys, fluid) in enumerate(water):
+        path = workdir / f"{name}.avi"
+        setup, truth = render_case(path, keys, fluid, look.with_(seed=k))
+        setup = replace(setup, scale=look.px_per_m)
+        truth_px = truth["x_px"].to_numpy()
+        t0 = time.perf_counter()
+        n_decoded = sum(1 for _ in prefetch(open_frames(path)))
+        decode_fps = n_decoded / (time.perf_counter() - t0)
+        for method in METHODS:
+            for rep in range(repeats):
+                t0 = time.perf_counter()
+                result, reason = run_method(method, prefetch(open_frames(path)), look.direction)
+                elapsed = time.perf_counter() - t0
+                frames_read = result.frames_read if result is not None else n_decoded
+                row = {"case": name, "method": method.name, "family": method.family, "repeat": rep,
+                       "frames": len(truth), "fps_recording": setup.fps,
+                       "frames_per_s": frames_read / elapsed, "decode_frames_per_s": decode_fps,
+                       "load_1min": os.getloadavg()[0]}
+                row.update(score(result, truth_px, look.width_px, setup, look.px_per_m, setup.fps, fluid[0]))
+                row["note"] = row["note"] or reason
+                rows.append(row)
+            r = rows[-1]
+            print(f"{name:>18} {method.name:<22} rms={r['rms_px']:.3f}px bias={r['bias_px']:+.3f}px "
+                  f"η {r['eta_err_pct']:+.2f} %  {r['frames_per_s']:.0f} frames/s"
+                  f"{'  LOST' if r['lost'] else ''} {r['note']}", flush=True)
+    return pd.DataFrame(rows)
+
+
+def summarize(points: pd.DataFrame) -> pd.DataFrame:
+    """One row per method: pooled RMS, mean bias, mean and worst |η error|, best and
+    median rate over repeats (the rate of each repeat is the mean over recordings)."""
+    first = points[points["repeat"] == 0]
+    rate = points.groupby(["method", "repeat"])["frames_per_s"].mean().groupby("method")
+    acc = first.groupby("method").agg(
+        family=("family", "first"), cases=("case", "nunique"),
+        rms_px=("rms_px", lambda s: float(np.sqrt(np.nanmean(s**2)))), bias_px=("bias_px", "mean"),
+        eta_err_pct=("eta_err_pct", "mean"), eta_abs_err_max_pct=("eta_err_pct", lambda s: float(s.abs().max())),
+        lost=("lost", "sum"), passed=("passed", "sum"))
+    acc["frames_per_s"] = rate.max()
+    acc["frames_per_s_median"] = rate.median()
+    acc["frames_per_s_min"] = rate.min()
+    acc["decode_frames_per_s"] = first["decode_frames_per_s"].mean()
+    order = [m.name for m in METHODS]
+    acc = acc.loc[[m for m in order if m in acc.index]].reset_index()
+    acc["pareto"] = pareto(acc["frames_per_s"].to_numpy(), acc["rms_px"].to_numpy())
+    return acc
+
+
+def pareto(speed: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """True for the points no other point beats in both speed (higher) and error (lower)."""
+    ok = np.isfinite(speed) & np.isfinite(error)
+    return np.array([ok[i] and not np.any(ok & (speed >= speed[i]) & (error <= error[i])
+                                         & ((speed > speed[i]) | (error < error[i])))
+                     for i in range(len(speed))])
+
+
+COLORS = {"thesis": "tab:red", "project": "tab:blue", "profile": "tab:green"}
+
+
+def plot(summary: pd.DataFrame, path: Path, title: str):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    for ax, col, label in ((axes[0], "rms_px", "front RMS error [px]"),
+                           (axes[1], "eta_abs_err_max_pct", "worst |η error| over recordings [%]")):
+        y = summary[col].to_numpy()
+        front = pareto(summary["frames_per_s"].to_numpy(), y)
+        for _, r in summary.iterrows():
+            ax.scatter(r["frames_per_s"], r[col], color=COLORS[r["family"]], s=40, zorder=3)
+            ax.annotate(r["method"], (r["frames_per_s"], r[col]), fontsize=7, xytext=(4, 3),
+                        textcoords="offset points")
+        p = summary[front].sort_values("frames_per_s")
+        ax.step(p["frames_per_s"], p[col], where="post", color="k", lw=1, ls="--", label="Pareto front")
+        ax.scatter(p["frames_per_s"], p[col], facecolor="none", edgecolor="k", s=120, zorder=4)
+        ax.axvline(summary["decode_frames_per_s"].iloc[0], color="grey", lw=0.8, ls=":", label="decode only")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("end-to-end rate [frames/s] (decode + track, best of repeats)")
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+    for family, color in COLORS.items():
+        axes[0].scatter([], [], color=color, label=family)
+    axes[1].axhline(ETA_TOL_PCT, color="grey", lw=0.8)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="one small recording, one repeat (CI smoke test)")
+    ap.add_argument("--out", type=Path, default=Path("results/bench"))
+    ap.add_argument("--repeats", type=int, default=None, help="timed runs per method and recording (3; quick 1)")
+    args = ap.parse_args()
+    repeats = args.repeats or (1 if args.quick else 3)
+    args.out.mkdir(parents=True, exist_ok=True)
+    where = machine()
+    with tempfile.TemporaryDirectory() as tmp:
+        points = measure(Path(tmp), args.quick, repeats)
+    points["machine"] = where
+    summary = summarize(points)
+    points.to_csv(args.out / "tracking_speed_accuracy.csv", index=False, float_format="%.6g")
+    summary.to_csv(args.out / "tracking_speed_accuracy_summary.csv", index=False, float_format="%.6g")
+    look = "400×300 px, 100 px/mm" if args.quick else "800×600 px, 200 px/mm"
+    plot(summary, args.out / "tracking_speed_accuracy.png",
+         f"Front trackers on synthetic MJPG water fillings ({look}, noise σ = {LOOK.noise:g}); {where}")
+    with pd.option_context("display.width", 200, "display.max_columns", 20):
+        print(summary[["method", "rms_px", "bias_px", "eta_err_pct", "eta_abs_err_max_pct", "lost",
+                       "frames_per_s", "frames_per_s_min", "pareto"]].to_string(index=False, float_format="%.3f"))
+    print(f"machine: {where}")
+    print(f"written {args.out}/tracking_speed_accuracy.csv, tracking_speed_accuracy_summary.csv, "
+          "tracking_speed_accuracy.png")
+
+
+if __name__ == "__main__":
+    main()
