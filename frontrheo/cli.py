@@ -67,6 +67,15 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--quiet", action="store_true", help="no progress bar or summary table")
     b.add_argument("--debug", action="store_true", help="show tracebacks")
     b.set_defaults(func=_lazy("batch", "cmd_batch"))
+    c = sub.add_parser("compare", help="compare a simulated run.h5 with theory and experiments (MSE, R², rheology)")
+    c.add_argument("--sim", required=True, metavar="RUN.h5", help="simulated trace in the run.h5 format")
+    c.add_argument("--exp", nargs="+", action="extend", metavar="RESULTS",
+                   help="analyze/batch results folder(s) or front.csv file(s); replicates are averaged")
+    c.add_argument("--group", help="with a batch folder of several groups: the group to compare")
+    c.add_argument("-o", "--out", help="output folder (default results/compare-RUN-stem)")
+    c.add_argument("--quiet", action="store_true", help="no table on the terminal")
+    c.add_argument("--debug", action="store_true", help="show tracebacks")
+    c.set_defaults(func=_lazy("compare", "cmd_compare"))
     return parser
 
 

@@ -1,0 +1,300 @@
+"""``frontrheo compare --sim run.h5 [--exp RESULTS ...]``: simulation, experiment and theory.
+
+The setup (geometry, pressure, tube, fluid) is read from run.h5 (:mod:`frontrheo.runfile`).
+Three x(t) curves are compared, as in thesis Tables 5.1, 5.2, 6.2 and 6.3:
+
+* the simulated trace (run.h5 ``/trace``, t = 0 when the front leaves the inlet);
+* the theory for the run's setup and fluid, :func:`frontrheo.theory.front_position` from
+  x = 0 at t = 0 (the closed form, PHYSICS.md "Front dynamics", "Power-law fluid");
+* the experiment: one or more front.csv tables (``analyze`` or ``batch`` results). A
+  recording's clock starts anywhere, so each is shifted in time to pass the reference
+  position x_ref (:mod:`frontrheo.groups`) when the theory does; several replicates give
+  mean ± std on a common grid.
+
+"A vs B" reports MSE = mean (x_A − x_B)² [mm²] and R² = 1 − Σ(x_A − x_B)²/Σ(x_A − mean x_A)²
+(A is the data, B the model), at A's times where both exist. The simulated and the
+experimental traces then go through the same :func:`frontrheo.analysis.analyze_trace`
+(segments, τ_w, γ̇, η, fits). When run.h5 names or holds a rendered video, the full image
+pipeline (:func:`frontrheo.analysis.analyze_video`) runs on it and its error against the
+particle trace is reported: RMS and bias [px] and the estimates it would have given.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from .analysis import Rheology, analyze_trace, analyze_video, trace_summary
+from .config import Setup
+from .errors import SetupError
+from .fitting import _quality
+from .groups import estimate_stats, mean_front
+from .kinematics import FrontTrace
+from .runfile import RunFile, read_run, read_video_frames
+from .theory import front_position, front_time
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Comparison:
+    """Everything ``compare`` reports; tables carry their units in the column names."""
+
+    run: RunFile
+    setup: Setup
+    sim: Rheology
+    sim_front: pd.DataFrame  # t_s, x_sim_mm, x_theory_mm
+    exp: dict[str, Rheology]
+    exp_front: pd.DataFrame | None  # t_s, x_mm, x_std_mm, n_replicates, x_theory_mm
+    x_ref_mm: float | None
+    pairs: pd.DataFrame  # pair, mse_mm2, r_squared, n_points
+    estimates: pd.DataFrame  # source, fluid, eta_mPa_s, K_Pa_sn, n, ...
+    tracker: dict | None
+    notes: list[str] = field(default_factory=list)
+
+    def theory(self, t) -> np.ndarray:
+        """Theory front position [m] at times ``t`` [s] for the run's setup and fluid."""
+        s = self.setup
+        return front_position(t, s.drive, *self.run.K_n, s.channel, s.tubes)
+
+
+def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = None) -> Comparison:
+    """Compare the run at ``sim`` with theory and with the experiments at ``exp``."""
+    run = read_run(sim)
+    setup = run.setup()
+    K, n = run.K_n
+    notes: list[str] = []
+    sim_rh = analyze_trace(run.trace(), setup)
+    t = np.asarray(run.t_s, float)
+    theory = front_position(t, setup.drive, K, n, setup.channel, setup.tubes)
+    sim_front = pd.DataFrame({"t_s": t, "x_sim_mm": run.x_m * 1e3, "x_theory_mm": theory * 1e3})
+    pairs = [_pair("sim vs theory", sim_front["x_sim_mm"], sim_front["x_theory_mm"])]
+    estimates = [_estimate("theory (run.h5 fluid)", run), {"source": "sim trace", **trace_summary(sim_rh)}]
+
+    fronts = _experiments(exp, group, run, notes)
+    exp_rh, exp_front, x_ref = {}, None, None
+    if fronts:
+        t_ref = (lambda x: float(front_time(x, setup.drive, K, n, setup.channel, setup.tubes)))
+        exp_front, x_ref = mean_front(list(fronts.values()), t_ref)
+        exp_front["x_theory_mm"] = front_position(exp_front["t_s"], setup.drive, K, n, setup.channel,
+                                                  setup.tubes) * 1e3
+        pairs.append(_pair("exp vs theory", exp_front["x_mm"], exp_front["x_theory_mm"]))
+        inside = (exp_front["t_s"] >= t[0]) & (exp_front["t_s"] <= t[-1])
+        sim_at = np.interp(exp_front["t_s"][inside], t, run.x_m * 1e3)
+        pairs.append(_pair("sim vs exp", sim_at, exp_front["x_mm"][inside]))
+        exp_rh = {name: analyze_trace(_trace(f), setup) for name, f in fronts.items()}
+        summaries = [trace_summary(rh) for rh in exp_rh.values()]
+        estimates += [{"source": f"exp {name}", **s} for name, s in zip(exp_rh, summaries)]
+        if len(summaries) > 1:
+            estimates.append({"source": "exp mean ± std", **_group_estimate(summaries)})
+    tracker = None
+    if run.rendering is not None:
+        tracker, video_summary = _tracker_check(run, setup)
+        estimates.append({"source": "sim video (image pipeline)", **video_summary})
+    return Comparison(run, setup, sim_rh, sim_front, exp_rh, exp_front, x_ref,
+                      pd.DataFrame(pairs), _estimate_table(estimates), tracker, notes)
+
+
+def _pair(name: str, data, model) -> dict:
+    data, model = np.asarray(data, float), np.asarray(model, float)
+    if len(data) < 2:
+        return {"pair": name, "mse_mm2": None, "r_squared": None, "n_points": int(len(data))}
+    r2, mse = _quality(data, model)
+    return {"pair": name, "mse_mm2": mse, "r_squared": r2, "n_points": int(len(data))}
+
+
+def _estimate(source: str, run: RunFile) -> dict:
+    K, n = run.K_n
+    fluid = run.fluid["model"]
+    return {"source": source, "fluid": fluid, "eta_Pa_s": K if fluid == "newtonian" else None,
+            "K_Pa_sn": K, "n": n}
+
+
+#: estimate table column -> (summary key, factor)
+ESTIMATE_COLUMNS = {"fluid": ("fluid", None), "eta_mPa_s": ("eta_Pa_s", 1e3), "eta_std_mPa_s": ("eta_std_mPa_s", 1.0),
+                    "K_Pa_sn": ("K_Pa_sn", 1.0), "K_std_Pa_sn": ("K_std_Pa_sn", 1.0), "n": ("n", 1.0),
+                    "n_std": ("n_std", 1.0), "r_squared": ("r_squared", 1.0), "mse_mm2": ("mse_mm2", 1.0),
+                    "eta_segments_mPa_s": ("eta_segments_mean_Pa_s", 1e3)}
+
+
+def _estimate_table(rows: list[dict]) -> pd.DataFrame:
+    out = []
+    for r in rows:
+        row = {"source": r["source"]}
+        for col, (key, factor) in ESTIMATE_COLUMNS.items():
+            v = r.get(key)
+            row[col] = v if factor is None or v is None else v * factor
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def _group_estimate(summaries: list[dict]) -> dict:
+    """Replicate mean ± std in the summary's keys (SI), for :func:`_estimate_table`."""
+    s = estimate_stats(summaries)
+    return {"fluid": s["fluid"], "eta_Pa_s": _scale(s["eta_mPa_s"], 1e-3), "eta_std_mPa_s": s["eta_std_mPa_s"],
+            "K_Pa_sn": s["K_Pa_sn"], "K_std_Pa_sn": s["K_std_Pa_sn"], "n": s["n"], "n_std": s["n_std"],
+            "r_squared": s["r_squared"], "eta_segments_mean_Pa_s": _scale(s["eta_segments_mPa_s"], 1e-3)}
+
+
+def _scale(v, factor):
+    return None if v is None else v * factor
+
+
+def _experiments(paths, group: str | None, run: RunFile, notes: list[str]) -> dict[str, pd.DataFrame]:
+    """name -> front table (t_s, x_mm[, x_err_mm]) of every experimental recording given."""
+    fronts: dict[str, pd.DataFrame] = {}
+    for p in map(Path, paths):
+        for name, csv in _front_files(p, group):
+            front = pd.read_csv(csv)
+            missing = {"t_s", "x_mm"} - set(front)
+            if missing:
+                raise SetupError(f"{csv}: not a front table (missing {', '.join(sorted(missing))})")
+            if len(front) < 5:
+                raise SetupError(f"{csv}: only {len(front)} front positions")
+            fronts[name if name not in fronts else str(csv)] = front
+            _check_inputs(csv.parent / "summary.json", run, notes)
+    return fronts
+
+
+def _front_files(p: Path, group: str | None) -> list[tuple[str, Path]]:
+    if p.is_file() and p.suffix.lower() == ".csv":
+        return [(p.parent.name if p.name == "front.csv" else p.stem, p)]
+    if (p / "front.csv").is_file():
+        return [(p.name, p / "front.csv")]
+    if (p / "batch.csv").is_file():
+        table = pd.read_csv(p / "batch.csv", keep_default_na=False)
+        good = table[table["status"].isin(["ok", "current"])]
+        groups = sorted(set(good["group"]))
+        if group is None and len(groups) > 1:
+            raise SetupError(f"{p}: a batch of several groups ({', '.join(groups)}): choose one with --group")
+        chosen = good if group is None else good[good["group"] == group]
+        if not len(chosen):
+            raise SetupError(f"{p}: no successful recordings" + (f" in group {group!r}" if group else ""))
+        return [(r, p / res / "front.csv") for r, res in zip(chosen["recording"], chosen["result"])]
+    raise SetupError(f"{p}: not a front.csv, an analyze results folder or a batch folder")
+
+
+def _check_inputs(summary_path: Path, run: RunFile, notes: list[str]) -> None:
+    """Note experiments whose recorded setup differs from the run's."""
+    if not summary_path.is_file():
+        return
+    inputs = json.loads(summary_path.read_text()).get("inputs", {})
+    ours = {"height_um": run.height_m * 1e6, "width_mm": run.width_m * 1e3, "pressure_Pa": run.pressure_Pa}
+    diff = [f"{k} {inputs[k]:g} (run: {v:g})" for k, v in ours.items()
+            if inputs.get(k) is not None and not np.isclose(inputs[k], v, rtol=1e-6)]
+    if diff:
+        notes.append(f"{summary_path.parent.name}: recorded with {', '.join(diff)}; analysed with the run's setup")
+
+
+def _trace(front: pd.DataFrame) -> FrontTrace:
+    t = front["t_s"].to_numpy(float)
+    err = front["x_err_mm"].to_numpy(float) * 1e-3 if "x_err_mm" in front else np.zeros_like(t)
+    frame = front["frame"].to_numpy() if "frame" in front else np.arange(len(t))
+    return FrontTrace(frame, t, front["x_mm"].to_numpy(float) * 1e-3, err)
+
+
+def _tracker_check(run: RunFile, setup: Setup) -> tuple[dict, dict]:
+    """Run the image pipeline on the run's rendered video; its error against the trace."""
+    r = run.rendering
+    video_setup = run.setup(fps=r.fps, inlet_offset=r.inlet_offset_m, scale=r.px_per_m)
+    if r.path is not None:
+        analysis = analyze_video(r.path, video_setup)
+    else:
+        from .synthetic import write_video
+
+        with tempfile.TemporaryDirectory() as tmp:
+            video = write_video(Path(tmp) / "frames.tif", read_video_frames(run.source), r.fps)
+            analysis = analyze_video(video, video_setup)
+    tr = analysis.rheology.trace
+    t = tr.t + r.t0_s
+    inside = (t >= run.t_s[0]) & (t <= run.t_s[-1])
+    err_px = (tr.x[inside] - np.interp(t[inside], run.t_s, run.x_m)) * analysis.px_per_m
+    summ = trace_summary(analysis.rheology)
+    return {"video": str(r.path) if r.path else "run.h5:/video/frames", "frames_compared": int(inside.sum()),
+            "rms_px": float(np.sqrt(np.mean(err_px**2))), "bias_px": float(np.mean(err_px)),
+            "max_abs_px": float(np.max(np.abs(err_px))), "px_per_mm": analysis.px_per_m * 1e-3,
+            "scale_source": analysis.scale_source, "fluid": summ["fluid"],
+            "eta_mPa_s": _scale(summ.get("eta_Pa_s"), 1e3), "K_Pa_sn": summ.get("K_Pa_sn"),
+            "n": summ.get("n")}, summ
+
+
+def write_comparison(comp: Comparison, out: str | Path) -> Path:
+    """comparison.csv (pairs), estimates.csv, sim_front.csv, sim_segments.csv,
+    exp_front.csv (with experiments), comparison.json and compare.png, atomically."""
+    from .compare_report import compare_figure
+    from .output import atomic_folder, write_json
+
+    out = Path(out)
+    with atomic_folder(out) as tmp:
+        comp.pairs.to_csv(tmp / "comparison.csv", index=False, float_format="%.6g")
+        comp.estimates.to_csv(tmp / "estimates.csv", index=False, float_format="%.6g")
+        comp.sim_front.to_csv(tmp / "sim_front.csv", index=False, float_format="%.8g")
+        comp.sim.segments.to_csv(tmp / "sim_segments.csv", index=False, float_format="%.6g")
+        if comp.exp_front is not None:
+            comp.exp_front.to_csv(tmp / "exp_front.csv", index=False, float_format="%.8g")
+        write_json(tmp / "comparison.json", _document(comp))
+        compare_figure(comp, tmp / "compare.png")
+    return out
+
+
+def _document(comp: Comparison) -> dict:
+    run = comp.run
+    return {"software": "frontrheo", "version": __version__, "run": str(run.source),
+            "generator": run.generator, "generator_version": run.version, "inputs": comp.setup.describe(),
+            "fluid": run.fluid, "experiments": list(comp.exp), "x_ref_mm": comp.x_ref_mm,
+            "pairs": _records(comp.pairs), "estimates": _records(comp.estimates), "tracker": comp.tracker,
+            "notes": comp.notes}
+
+
+def _records(table: pd.DataFrame) -> list[dict]:
+    return [{k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in row.items()}
+            for row in table.to_dict(orient="records")]
+
+
+def format_comparison(comp: Comparison, out: Path | None = None) -> str:
+    """The terminal table."""
+    run, s = comp.run, comp.setup
+    lines = [f"frontrheo compare — {run.source} ({run.generator} {run.version}): b = {s.height * 1e6:g} µm, "
+             f"w = {s.width * 1e3:g} mm, ΔP = {s.pressure:g} Pa, ΔP + p_c = {s.drive:.4g} Pa, {_fluid_text(run)}",
+             f"  {'pair':<16} {'MSE mm²':>11} {'R²':>12} {'points':>7}"]
+    for _, p in comp.pairs.iterrows():
+        lines.append(f"  {p['pair']:<16} {_num(p['mse_mm2'], '.4g'):>11} {_num(p['r_squared'], '.8f'):>12} "
+                     f"{p['n_points']:>7}")
+    lines.append(f"  {'estimate':<28} {'fluid':<10} {'η mPa·s':>9} {'K Pa·sⁿ':>10} {'n':>7} {'R²':>10}")
+    for _, e in comp.estimates.iterrows():
+        lines.append(f"  {e['source']:<28} {str(e['fluid']):<10} {_num(e['eta_mPa_s'], '.4f'):>9} "
+                     f"{_num(e['K_Pa_sn'], '.4g'):>10} {_num(e['n'], '.4f'):>7} {_num(e['r_squared'], '.6f'):>10}")
+    if comp.tracker is not None:
+        tk = comp.tracker
+        lines.append(f"  image pipeline on the rendered video: RMS {tk['rms_px']:.3f} px, bias {tk['bias_px']:+.3f} px, "
+                     f"max {tk['max_abs_px']:.3f} px over {tk['frames_compared']} frames")
+    lines.extend(f"  note: {n}" for n in comp.notes)
+    if out is not None:
+        lines.append(f"  written: {out}/ (comparison.csv, estimates.csv, sim_front.csv, sim_segments.csv, "
+                     f"{'exp_front.csv, ' if comp.exp_front is not None else ''}comparison.json, compare.png)")
+    return "\n".join(lines)
+
+
+def _fluid_text(run: RunFile) -> str:
+    K, n = run.K_n
+    return f"Newtonian η = {K * 1e3:g} mPa·s" if run.fluid["model"] == "newtonian" else f"power law K = {K:g} Pa·sⁿ, n = {n:g}"
+
+
+def _num(v, fmt: str) -> str:
+    return "–" if v is None or (isinstance(v, float) and not np.isfinite(v)) else format(v, fmt)
+
+
+def cmd_compare(args) -> int:
+    """``frontrheo compare --sim run.h5 [--exp RESULTS ...] [--group G] [-o OUT]``."""
+    out = Path(args.out) if args.out else Path("results") / f"compare-{Path(args.sim).stem}"
+    comp = compare(args.sim, args.exp or [], args.group)
+    write_comparison(comp, out)
+    if not args.quiet:
+        print(format_comparison(comp, out))
+    return 0
