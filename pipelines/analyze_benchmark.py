@@ -98,39 +98,55 @@ def _line(row: dict) -> str:
     return head + f"  n={row['n_fit']:.4f} ({row['n_err']:+.4f})  K {row['K_err_pct']:+.2f} %"
 
 
+def _rate(job) -> float:
+    t0 = time.perf_counter()
+    n = job()
+    return n / (time.perf_counter() - t0)
+
+
 def speed(workdir: Path, quick: bool) -> pd.DataFrame:
-    """Decode, plain MOG2 and analyze rates on one 800×600 MJPG video, same run."""
-    frames = 120 if quick else 600
+    """Decode, plain MOG2 and analyze rates [frames/s] on one 800×600 MJPG video, same run,
+    each the best of three repeats (one when quick)."""
+    frames, repeats = (120, 1) if quick else (600, 3)
     setup = build_setup({"height": "150um", "pressure": "400Pa", "tube": ["5cm:125um"], "inlet_offset": "0.5mm"})
     fps = 1000.0
     t, x = filling_trace(setup, 1e-3, 1.0, fps, frames, 0.02)
     x = setup.inlet_offset + (x - setup.inlet_offset) * (0.8 * 4e-3 / np.nanmax(x))  # stays in view
     path = workdir / "speed.avi"
     synthesize(path, t, x, LOOK, fps)
-    rates = {}
-    cap = cv2.VideoCapture(str(path))
-    t0 = time.perf_counter()
-    n = 0
-    while cap.read()[0]:
-        n += 1
-    rates["decode_fps"] = n / (time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    n = sum(1 for _ in open_frames(path))
-    rates["decode_gray_fps"] = n / (time.perf_counter() - t0)
-    mog = cv2.createBackgroundSubtractorMOG2(detectShadows=False)
-    t0 = time.perf_counter()
-    for f in open_frames(path):
-        mask = mog.apply(f)
-        cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    rates["plain_mog2_fps"] = n / (time.perf_counter() - t0)
     s = replace(setup, fps=fps, scale=LOOK.px_per_m)
-    t0 = time.perf_counter()
+
+    def decode():
+        cap = cv2.VideoCapture(str(path))
+        n = 0
+        while cap.read()[0]:
+            n += 1
+        return n
+
+    def decode_gray():
+        return sum(1 for _ in open_frames(path))
+
+    def plain_mog2():
+        mog = cv2.createBackgroundSubtractorMOG2(detectShadows=False)
+        n = 0
+        for f in open_frames(path):
+            cv2.findContours(mog.apply(f), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+            n += 1
+        return n
+
+    def analyze():
+        return analyze_video(path, s).track.frames_read
+
+    def analyze_and_write():
+        a = analyze_video(path, s)
+        write_results(a, workdir / "speed_results")
+        return a.track.frames_read
+
+    rates = {}
+    for name, job in [("decode_fps", decode), ("decode_gray_fps", decode_gray), ("plain_mog2_fps", plain_mog2),
+                      ("analyze_fps", analyze), ("analyze_and_write_fps", analyze_and_write)]:
+        rates[name] = max(_rate(job) for _ in range(repeats))  # best of `repeats`: least disturbed
     a = analyze_video(path, s)
-    rates["analyze_fps"] = a.track.frames_read / (time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    a = analyze_video(path, s)
-    write_results(a, workdir / "speed_results")
-    rates["analyze_and_write_fps"] = a.track.frames_read / (time.perf_counter() - t0)
     rates["tracking_loop_fps"] = a.frames_per_s
     rates["frames"] = a.track.frames_read
     rates["analyze_over_decode"] = rates["analyze_fps"] / rates["decode_gray_fps"]
