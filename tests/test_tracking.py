@@ -132,3 +132,19 @@ def test_renderer_tip_is_ground_truth():
     row = frame[look.height_px // 2].astype(float)
     cover = (look.dry - row) / (look.dry - look.liquid)
     assert np.clip(cover, 0, 1).sum() == pytest.approx(1.234e-3 * look.px_per_m, abs=0.02)
+
+
+def test_liquid_brighter_than_dry_channel(tmp_path):
+    rec = make_recording(tmp_path / "bright.avi", look=SMALL.with_(liquid=240.0, meniscus_rim=0.0))
+    r = track(rec.path)
+    assert tracking_error(rec.truth, r.frame, r.x_px)[0] < 0.5
+
+
+def test_opposite_meniscus_rim_gives_a_constant_offset(tmp_path):
+    """Known limitation (README): a dark rim on a bright liquid pulls the edge back by about
+    the rim's width — a constant offset, so the scatter stays sub-pixel and v is unbiased."""
+    rec = make_recording(tmp_path / "rim.avi", look=SMALL.with_(liquid=240.0, meniscus_rim=30.0))
+    r = track(rec.path)
+    rms, bias = tracking_error(rec.truth, r.frame, r.x_px)
+    assert np.sqrt(rms**2 - bias**2) < 0.15
+    assert -3.0 < bias < 0.0
