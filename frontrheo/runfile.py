@@ -44,7 +44,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import RunFileError, SetupError
-from .theory import Tube
+from .theory import Channel, Tube
 
 REQUIRED_ATTRS = ("height_m", "width_m", "pressure_Pa", "tube", "fluid", "generator", "version")
 FLUID_MODELS = {"newtonian": ("viscosity_Pa_s",), "power-law": ("K_Pa_sn", "n")}
@@ -85,6 +85,9 @@ class RunFile:
     def __post_init__(self):
         _check_trace(np.asarray(self.t_s, float), np.asarray(self.x_m, float), self.x_err_m)
         _check_fluid(self.fluid)
+        Channel(self.height_m, self.width_m)  # validates the geometry (SetupError)
+        if not math.isfinite(self.pressure_Pa):
+            raise RunFileError(f"pressure_Pa must be finite, got {self.pressure_Pa!r}")
 
     @property
     def K_n(self) -> tuple[float, float]:

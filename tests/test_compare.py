@@ -1,0 +1,139 @@
+"""frontrheo compare: sim vs theory vs experiment, the same rheology code, the tracker check."""
+import json
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from frontrheo.analysis import analyze_video
+from frontrheo.cli import main
+from frontrheo.compare import compare
+from frontrheo.output import write_results
+from frontrheo.runfile import Rendering, lumped_run, write_run
+from frontrheo.synthetic import Look, render_frames, synthesize
+from frontrheo.theory import Tube
+
+WATER = {"model": "newtonian", "viscosity_Pa_s": 1.0e-3, "density_kg_m3": 998.0}
+GEOMETRY = dict(height_m=150e-6, width_m=1e-3, pressure_Pa=500.0, tube=(Tube(0.01, 125e-6),))
+LOOK = Look(width_px=400, height_px=160, px_per_m=100e3, inlet_offset=3e-4)
+FPS = 400.0
+
+
+@pytest.fixture(scope="module")
+def lumped(tmp_path_factory):
+    """A lumped-model run.h5 (water, 150 µm, 500 Pa) over 0.15 s."""
+    run = lumped_run(np.linspace(0.0, 0.15, 301), fluid=WATER, **GEOMETRY)
+    return run, write_run(tmp_path_factory.mktemp("run") / "run.h5", run)
+
+
+def _frames(run, t0: float, n: int = 70):
+    """Frames of the run's front from trace time t0 (dry before the front leaves the inlet)."""
+    t = t0 + np.arange(n) / FPS
+    x = np.where(t >= 0, np.interp(t, run.t_s, run.x_m), np.nan)
+    return t, x
+
+
+@pytest.mark.parametrize("method", ["closed-form", "ode"])
+def test_lumped_run_against_its_own_theory(tmp_path, method):
+    run = lumped_run(np.linspace(0.0, 0.15, 301), fluid=WATER, method=method, **GEOMETRY)
+    comp = compare(write_run(tmp_path / "run.h5", run))
+    pair = comp.pairs.set_index("pair").loc["sim vs theory"]
+    assert pair["r_squared"] == pytest.approx(1.0, abs=1e-12)
+    assert pair["mse_mm2"] < 1e-12 and pair["n_points"] == 301
+    sim = comp.estimates.set_index("source").loc["sim trace"]
+    assert sim["fluid"] == "newtonian"
+    assert sim["eta_mPa_s"] == pytest.approx(1.0, rel=1e-6)
+    assert comp.sim.segments["eta_mPa_s"].to_numpy() == pytest.approx(1.0, rel=1e-4)
+
+
+def test_perturbed_trace_gives_the_hand_computed_mse(tmp_path, lumped):
+    run, _ = lumped
+    delta_mm = 0.01 * (-1.0) ** np.arange(len(run.t_s))  # ±10 µm, alternating
+    perturbed = replace(run, x_m=run.x_m + delta_mm * 1e-3)
+    comp = compare(write_run(tmp_path / "perturbed.h5", perturbed))
+    pair = comp.pairs.set_index("pair").loc["sim vs theory"]
+    assert pair["mse_mm2"] == pytest.approx(1.0e-4, rel=1e-9)  # mean of (±0.01 mm)²
+    x_mm = perturbed.x_m * 1e3
+    r2 = 1 - len(x_mm) * 1e-4 / np.sum((x_mm - x_mm.mean()) ** 2)
+    assert pair["r_squared"] == pytest.approx(r2, rel=1e-12)
+
+
+def test_power_law_run_is_recovered_by_the_same_rheology_code(tmp_path):
+    xanthan = {"model": "power-law", "K_Pa_sn": 0.1, "n": 0.6}
+    run = lumped_run(np.linspace(0.0, 0.5, 401), 300e-6, 1e-3, 500.0, (Tube(0.01, 250e-6),), xanthan)
+    comp = compare(write_run(tmp_path / "xanthan.h5", run))
+    sim = comp.estimates.set_index("source").loc["sim trace"]
+    assert sim["fluid"] == "power-law"
+    assert sim["K_Pa_sn"] == pytest.approx(0.1, rel=1e-4) and sim["n"] == pytest.approx(0.6, rel=1e-4)
+
+
+def test_experiments_are_averaged_and_compared(tmp_path, lumped):
+    """Three synthetic recordings of the run's setup (different entry times and noise)."""
+    run, path = lumped
+    setup = run.setup(fps=FPS, inlet_offset=LOOK.inlet_offset)
+    results = []
+    for k in range(3):
+        t, x = _frames(run, -(12 + 3 * k) / FPS)
+        video = tmp_path / f"exp{k}.avi"
+        synthesize(video, t, x, LOOK.with_(seed=k), FPS)
+        results.append(write_results(analyze_video(video, setup), tmp_path / f"exp{k}"))
+    comp = compare(path, results)
+    pairs = comp.pairs.set_index("pair")
+    assert comp.exp_front["n_replicates"].iloc[0] == 3
+    assert pairs.loc["exp vs theory", "r_squared"] > 0.999
+    assert pairs.loc["sim vs exp", "r_squared"] > 0.999
+    assert pairs.loc["exp vs theory", "mse_mm2"] < 1e-3  # ≈ 3 px RMS at 100 px/mm
+    mean = comp.estimates.set_index("source").loc["exp mean ± std"]
+    assert mean["eta_mPa_s"] == pytest.approx(1.0, rel=0.02) and mean["eta_std_mPa_s"] < 0.01
+    assert set(comp.exp) == {"exp0", "exp1", "exp2"}
+
+
+@pytest.mark.parametrize("held", [False, True], ids=["video file", "frames in run.h5"])
+def test_rendered_video_goes_through_the_image_pipeline(tmp_path, lumped, held):
+    run, _ = lumped
+    t0 = -12 / FPS
+    t, x = _frames(run, t0)
+    if held:  # scale not given: calibrated from the channel walls, as for a recording
+        rendered = replace(run, rendering=Rendering(FPS, None, t0, LOOK.inlet_offset))
+        path = write_run(tmp_path / "run.h5", rendered, frames=np.stack(list(render_frames(x, LOOK))))
+    else:
+        synthesize(tmp_path / "render.avi", t, x, LOOK, FPS)
+        rendered = replace(run, rendering=Rendering(FPS, "render.avi", t0, LOOK.inlet_offset, LOOK.px_per_m))
+        path = write_run(tmp_path / "run.h5", rendered)
+    comp = compare(path)
+    tk = comp.tracker
+    assert tk["frames_compared"] > 40
+    assert tk["scale_source"] == ("channel walls" if held else "given")
+    assert tk["px_per_mm"] == pytest.approx(100.0, rel=0.01)
+    # sub-pixel tip with the true scale; the wall calibration's scale error adds ∝ x
+    assert tk["rms_px"] < (2.5 if held else 0.6) and abs(tk["bias_px"]) < (2.5 if held else 0.6)
+    assert tk["eta_mPa_s"] == pytest.approx(1.0, rel=0.01)
+
+
+def test_cli_writes_and_prints_the_table(tmp_path, lumped, capsys):
+    _, path = lumped
+    out = tmp_path / "cmp"
+    assert main(["compare", "--sim", str(path), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "sim vs theory" in printed and "MSE mm²" in printed
+    assert {p.name for p in out.iterdir()} == {"comparison.csv", "estimates.csv", "sim_front.csv",
+                                               "sim_segments.csv", "comparison.json", "compare.png"}
+    table = pd.read_csv(out / "comparison.csv")
+    assert list(table.columns) == ["pair", "mse_mm2", "r_squared", "n_points"]
+    doc = json.loads((out / "comparison.json").read_text())
+    assert doc["generator"] == "lumped" and doc["pairs"][0]["r_squared"] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--sim", "{tmp}/absent.h5"], "no such run file"),
+    (["--sim", "{run}", "--exp", "{tmp}"], "not a front.csv"),
+])
+def test_cli_bad_input_is_one_line(tmp_path, lumped, capsys, args, message):
+    _, path = lumped
+    out = tmp_path / "cmp"
+    argv = ["compare", *[a.format(tmp=tmp_path, run=path) for a in args], "-o", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and message in err and "\n" not in err
+    assert not out.exists()

@@ -1,0 +1,117 @@
+"""run.h5 contract: round trip, required keys, bad traces, the lumped generator."""
+import json
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from frontrheo.errors import RunFileError
+from frontrheo.runfile import REQUIRED_ATTRS, Rendering, RunFile, lumped_run, read_run, write_run
+from frontrheo.theory import Channel, Tube, aspect_factor
+
+WATER = {"model": "newtonian", "viscosity_Pa_s": 1.0e-3, "density_kg_m3": 998.0,
+         "surface_tension_N_m": 0.0728, "contact_angle_deg": 75.0}
+TUBE = (Tube(0.01, 125e-6),)
+
+
+@pytest.fixture
+def run():
+    return lumped_run(np.linspace(0.0, 0.1, 101), 150e-6, 1e-3, 500.0, TUBE, WATER)
+
+
+def test_round_trip_keeps_every_field(tmp_path, run):
+    rendered = RunFile(run.t_s, run.x_m, run.height_m, run.width_m, run.pressure_Pa, run.tube, run.fluid,
+                       "sph-2d", "0.3", x_err_m=np.full(len(run.t_s), 1e-6),
+                       rendering=Rendering(fps=500.0, path="run.avi", t0_s=-0.02, inlet_offset_m=3e-4,
+                                           px_per_m=1e5),
+                       extra={"particle_spacing_m": 1e-5, "solver": {"c0": 10.0}})
+    back = read_run(write_run(tmp_path / "run.h5", rendered))
+    np.testing.assert_array_equal(back.t_s, run.t_s)
+    np.testing.assert_array_equal(back.x_m, run.x_m)
+    np.testing.assert_array_equal(back.x_err_m, rendered.x_err_m)
+    assert (back.height_m, back.width_m, back.pressure_Pa, back.tube) == (150e-6, 1e-3, 500.0, TUBE)
+    assert back.fluid == WATER and (back.generator, back.version) == ("sph-2d", "0.3")
+    assert back.rendering == Rendering(500.0, tmp_path / "run.avi", -0.02, 3e-4, 1e5)
+    assert back.extra == {"particle_spacing_m": 1e-5, "solver": json.dumps({"c0": 10.0})}
+    assert not list(tmp_path.glob(".*")), "no temporary file left behind"
+
+
+def test_setup_and_trace(run):
+    setup = run.setup()
+    p_c = 2 * 0.0728 * math.cos(math.radians(75.0)) * (1 / 150e-6 + 1 / 1e-3)  # PHYSICS.md
+    assert setup.drive == pytest.approx(500.0 + p_c, rel=1e-12)
+    assert (setup.height, setup.tubes, setup.fluid) == (150e-6, TUBE, "auto")
+    trace = run.trace()
+    assert len(trace) == 101 and np.all(trace.x_err == 0)
+    assert run.K_n == (1.0e-3, 1.0)
+
+
+def test_lumped_closed_form_is_physics_md_newtonian_front(run):
+    """x(t) = [−A + sqrt(A² + 2 B (ΔP + p_c) t/(η b w))]/B with A = 8ΣL/(πr⁴), B = 12/(w b³ f)."""
+    b, w, eta = 150e-6, 1e-3, 1e-3
+    drive = run.setup().drive
+    A = 8 * 0.01 / (math.pi * 125e-6**4)
+    B = 12 / (w * b**3 * aspect_factor(b / w))
+    x = (-A + np.sqrt(A**2 + 2 * B * drive * run.t_s / (eta * b * w))) / B
+    np.testing.assert_allclose(run.x_m, x, rtol=1e-10, atol=1e-15)
+    ode = lumped_run(run.t_s, b, w, 500.0, TUBE, WATER, method="ode")
+    np.testing.assert_allclose(ode.x_m, x, rtol=1e-7, atol=1e-12)
+    assert ode.generator == "lumped" and ode.extra["lumped_method"] == "ode"
+
+
+def test_power_law_fluid_needs_K_and_n():
+    with pytest.raises(RunFileError, match="K_Pa_sn"):
+        lumped_run([0, 1], 3e-4, 1e-3, 500.0, (), {"model": "power-law", "n": 0.6})
+    with pytest.raises(RunFileError, match="fluid model"):
+        lumped_run([0, 1], 3e-4, 1e-3, 500.0, (), {"model": "bingham"})
+
+
+@pytest.mark.parametrize("key", REQUIRED_ATTRS + ("/trace/t_s",))
+def test_missing_key_is_named(tmp_path, run, key):
+    path = write_run(tmp_path / "run.h5", run)
+    with h5py.File(path, "a") as h5:
+        if key.startswith("/"):
+            del h5[key]
+        else:
+            del h5.attrs[key]
+    with pytest.raises(RunFileError, match=f"missing {key}"):
+        read_run(path)
+
+
+def test_non_increasing_time_is_rejected(tmp_path, run):
+    path = write_run(tmp_path / "run.h5", run)
+    with h5py.File(path, "a") as h5:
+        h5["trace/t_s"][5] = h5["trace/t_s"][4]
+    with pytest.raises(RunFileError, match=r"not increasing: t\[5\]"):
+        read_run(path)
+
+
+def test_unreadable_and_malformed_files(tmp_path, run):
+    (tmp_path / "junk.h5").write_bytes(b"not hdf5 at all")
+    with pytest.raises(RunFileError, match="not a readable HDF5 file"):
+        read_run(tmp_path / "junk.h5")
+    with pytest.raises(RunFileError, match="no such run file"):
+        read_run(tmp_path / "absent.h5")
+    path = write_run(tmp_path / "run.h5", run)
+    with h5py.File(path, "a") as h5:
+        h5.attrs["tube"] = "[{length_m: 1}"
+    with pytest.raises(RunFileError, match="tube is not valid JSON"):
+        read_run(path)
+
+
+def test_video_needs_its_frame_rate(tmp_path, run):
+    path = write_run(tmp_path / "run.h5", run)
+    with h5py.File(path, "a") as h5:
+        h5.attrs["video_path"] = "run.avi"
+    with pytest.raises(RunFileError, match="video_fps"):
+        read_run(path)
+
+
+def test_channel_geometry_is_checked(tmp_path, run):
+    path = write_run(tmp_path / "run.h5", run)
+    with h5py.File(path, "a") as h5:
+        h5.attrs["height_m"] = -1.0
+    with pytest.raises(RunFileError, match="height must be positive"):
+        read_run(path)
+    assert Channel(150e-6, 1e-3).alpha == 0.15
