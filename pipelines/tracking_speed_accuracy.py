@@ -14,8 +14,9 @@ Recordings: the water cases of ``analyze_benchmark.py`` (150 and 300 µm channel
 300–500 Pa), 800×600 px MJPG at 200 px/mm, ~5 px/frame at entry. For every method and
 recording: front RMS error and bias [px] against the rendered leading edge, coverage,
 gross errors, η from :func:`frontrheo.analysis.analyze_trace` and its error [%], and the
-end-to-end rate (decode in a prefetch thread + tracking, frames/s), timed ``--repeats``
-times and reported as the best, with the spread. Writes ``tracking_speed_accuracy.csv``
+end-to-end rate (decode in a prefetch thread + tracking, frames/s) and the tracking-only
+rate (the same frames already decoded in memory), each timed ``--repeats`` times and
+reported as the best, with the spread. Writes ``tracking_speed_accuracy.csv``
 (every method × recording × repeat), ``tracking_speed_accuracy_summary.csv`` (one row per
 method) and ``tracking_speed_accuracy.png`` (error against throughput, Pareto front marked).
 
@@ -159,20 +160,23 @@ def measure(workdir: Path, quick: bool, repeats: int) -> pd.DataFrame:
         setup = replace(setup, scale=look.px_per_m)
         truth_px = truth["x_px"].to_numpy()
         t0 = time.perf_counter()
-        n_decoded = sum(1 for _ in prefetch(open_frames(path)))
-        decode_fps = n_decoded / (time.perf_counter() - t0)
+        decoded = list(prefetch(open_frames(path)))
+        decode_fps = len(decoded) / (time.perf_counter() - t0)
         for method in METHODS:
             for rep in range(repeats):
                 t0 = time.perf_counter()
                 result, reason = run_method(method, prefetch(open_frames(path)), look.direction)
                 elapsed = time.perf_counter() - t0
-                frames_read = result.frames_read if result is not None else n_decoded
+                t0 = time.perf_counter()
+                run_method(method, decoded, look.direction)
+                track_elapsed = time.perf_counter() - t0
+                frames_read = result.frames_read if result is not None else len(decoded)
                 row = {"case": name, "method": method.name, "family": method.family, "repeat": rep,
                        "frames": len(truth), "fps_recording": setup.fps,
-                       "frames_per_s": frames_read / elapsed, "decode_frames_per_s": decode_fps,
-                       "load_1min": os.getloadavg()[0]}
+                       "frames_per_s": frames_read / elapsed, "track_frames_per_s": frames_read / track_elapsed,
+                       "decode_frames_per_s": decode_fps, "load_1min": os.getloadavg()[0]}
                 row.update(score(result, truth_px, look.width_px, setup, look.px_per_m, setup.fps, fluid[0]))
-                row["note"] = row["note"] or reason
+                row["note"] = reason or row["note"]
                 rows.append(row)
             r = rows[-1]
             print(f"{name:>18} {method.name:<22} rms={r['rms_px']:.3f}px bias={r['bias_px']:+.3f}px "
@@ -186,6 +190,7 @@ def summarize(points: pd.DataFrame) -> pd.DataFrame:
     median rate over repeats (the rate of each repeat is the mean over recordings)."""
     first = points[points["repeat"] == 0]
     rate = points.groupby(["method", "repeat"])["frames_per_s"].mean().groupby("method")
+    track_rate = points.groupby(["method", "repeat"])["track_frames_per_s"].mean().groupby("method")
     acc = first.groupby("method").agg(
         family=("family", "first"), cases=("case", "nunique"),
         rms_px=("rms_px", lambda s: float(np.sqrt(np.nanmean(s**2)))), bias_px=("bias_px", "mean"),
@@ -194,6 +199,8 @@ def summarize(points: pd.DataFrame) -> pd.DataFrame:
     acc["frames_per_s"] = rate.max()
     acc["frames_per_s_median"] = rate.median()
     acc["frames_per_s_min"] = rate.min()
+    acc["track_frames_per_s"] = track_rate.max()
+    acc["track_frames_per_s_min"] = track_rate.min()
     acc["decode_frames_per_s"] = first["decode_frames_per_s"].mean()
     order = [m.name for m in METHODS]
     acc = acc.loc[[m for m in order if m in acc.index]].reset_index()
@@ -217,27 +224,31 @@ def plot(summary: pd.DataFrame, path: Path, title: str):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
-    for ax, col, label in ((axes[0], "rms_px", "front RMS error [px]"),
-                           (axes[1], "eta_abs_err_max_pct", "worst |η error| over recordings [%]")):
+    fig, axes = plt.subplots(1, 3, figsize=(17, 5))
+    panels = ((axes[0], "frames_per_s", "end-to-end rate [frames/s] (decode + track)", "rms_px", "front RMS error [px]"),
+              (axes[1], "track_frames_per_s", "tracking-only rate [frames/s] (frames in memory)", "rms_px",
+               "front RMS error [px]"),
+              (axes[2], "frames_per_s", "end-to-end rate [frames/s] (decode + track)", "eta_abs_err_max_pct",
+               "worst |η error| over recordings [%]"))
+    for ax, xcol, xlabel, col, label in panels:
         y = summary[col].to_numpy()
-        front = pareto(summary["frames_per_s"].to_numpy(), y)
+        front = pareto(summary[xcol].to_numpy(), y)
         for _, r in summary.iterrows():
-            ax.scatter(r["frames_per_s"], r[col], color=COLORS[r["family"]], s=40, zorder=3)
-            ax.annotate(r["method"], (r["frames_per_s"], r[col]), fontsize=7, xytext=(4, 3),
-                        textcoords="offset points")
-        p = summary[front].sort_values("frames_per_s")
-        ax.step(p["frames_per_s"], p[col], where="post", color="k", lw=1, ls="--", label="Pareto front")
-        ax.scatter(p["frames_per_s"], p[col], facecolor="none", edgecolor="k", s=120, zorder=4)
-        ax.axvline(summary["decode_frames_per_s"].iloc[0], color="grey", lw=0.8, ls=":", label="decode only")
+            ax.scatter(r[xcol], r[col], color=COLORS[r["family"]], s=40, zorder=3)
+            ax.annotate(r["method"], (r[xcol], r[col]), fontsize=7, xytext=(4, 3), textcoords="offset points")
+        p = summary[front].sort_values(xcol)
+        ax.step(p[xcol], p[col], where="post", color="k", lw=1, ls="--", label="Pareto front")
+        ax.scatter(p[xcol], p[col], facecolor="none", edgecolor="k", s=120, zorder=4)
+        if xcol == "frames_per_s":
+            ax.axvline(summary["decode_frames_per_s"].iloc[0], color="grey", lw=0.8, ls=":", label="decode only")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("end-to-end rate [frames/s] (decode + track, best of repeats)")
+        ax.set_xlabel(xlabel + ", best of repeats")
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.3)
     for family, color in COLORS.items():
         axes[0].scatter([], [], color=color, label=family)
-    axes[1].axhline(ETA_TOL_PCT, color="grey", lw=0.8)
+    axes[2].axhline(ETA_TOL_PCT, color="grey", lw=0.8)
     axes[0].legend(fontsize=8)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
@@ -265,7 +276,7 @@ def main():
          f"Front trackers on synthetic MJPG water fillings ({look}, noise σ = {LOOK.noise:g}); {where}")
     with pd.option_context("display.width", 200, "display.max_columns", 20):
         print(summary[["method", "rms_px", "bias_px", "eta_err_pct", "eta_abs_err_max_pct", "lost",
-                       "frames_per_s", "frames_per_s_min", "pareto"]].to_string(index=False, float_format="%.3f"))
+                       "frames_per_s", "frames_per_s_min", "track_frames_per_s", "pareto"]].to_string(index=False, float_format="%.3f"))
     print(f"machine: {where}")
     print(f"written {args.out}/tracking_speed_accuracy.csv, tracking_speed_accuracy_summary.csv, "
           "tracking_speed_accuracy.png")
