@@ -85,6 +85,11 @@ def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | No
     if source.truncated:
         rheology.notes.append(f"recording truncated: read {source.frames_read} of {source.n_frames} frames")
     rheology.notes.append(f"trace ended: {track.end_reason}")
+    drift = abs(np.tan(np.radians(track.band.tilt_deg))) * track.width_px
+    if drift > 2.0:
+        rheology.notes.append(f"the channel is tilted by {track.band.tilt_deg:.2f}° in the image (walls drift "
+                              f"{drift:.1f} px across it); positions are taken along image rows: rotate the recording")
+        log.warning(rheology.notes[-1])
     return Analysis(Path(path), rheology, track, px_per_m, scale_source, fps, fps_source,
                     track.frames_read / max(elapsed, 1e-9), source.truncated)
 

@@ -40,6 +40,17 @@ def test_scale_from_channel_walls(water_avi):
     assert band.width_px / (SMALL.px_per_m * 1e-3) == pytest.approx(1.0, abs=0.006)
 
 
+@pytest.mark.parametrize("angle", [0.0, 1.0, -2.0])
+def test_channel_tilt_is_measured_and_does_not_inflate_the_width(angle):
+    import cv2
+    frame = next(render_frames([2e-3], SMALL.with_(width_px=640, height_px=200)))
+    rot = cv2.warpAffine(frame, cv2.getRotationMatrix2D((320, 100), angle, 1.0), (640, 200),
+                         borderMode=cv2.BORDER_REFLECT)
+    band = find_channel(rot)
+    assert band.tilt_deg == pytest.approx(-angle, abs=0.1)  # image rows grow downwards
+    assert band.width_px == pytest.approx(100.0, rel=0.01 * (1 + abs(angle)))  # rotation blurs the walls
+
+
 def test_right_to_left_is_detected(tmp_path):
     rec = make_recording(tmp_path / "rtl.avi", look=SMALL.with_(direction="right-to-left"))
     r = track(rec.path)
