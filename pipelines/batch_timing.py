@@ -1,0 +1,51 @@
+"""Wall time of ``frontrheo batch`` on 12 synthetic replicate recordings, serial vs parallel.
+
+Two conditions (water, 150 µm channel, 300 and 500 Pa) with six replicates each, 800×300 px
+at 120 px/mm like the bundled samples (frontrheo.synthetic_batch). Each configuration runs
+the command line in a fresh output folder, so the times include start-up (and, in parallel,
+the local Dask cluster's), as a user sees them.
+
+    python pipelines/batch_timing.py [--repeat 2] [--work /tmp/batch_timing]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from frontrheo.synthetic import Look
+from frontrheo.synthetic_batch import write_replicates
+
+LOOK = Look(width_px=800, height_px=300, px_per_m=120e3)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=2, help="runs per configuration (the best is reported)")
+    ap.add_argument("--work", type=Path, default=Path("/tmp/batch_timing"))
+    args = ap.parse_args()
+    videos = args.work / "videos"
+    if not videos.is_dir():
+        write_replicates(videos, replicates=6, look=LOOK, frames=110)
+    n = len(list(videos.glob("*.avi")))
+    exe = Path(sys.executable).with_name("frontrheo")
+    configs = {"serial (--jobs 1)": ["--jobs", "1"], f"parallel ({os.cpu_count()} workers, default)": []}
+    print(f"{n} recordings, {os.cpu_count()} cores, load average before: {os.getloadavg()[0]:.2f}")
+    for name, extra in configs.items():
+        times = []
+        for _ in range(args.repeat):
+            out = args.work / "out"
+            shutil.rmtree(out, ignore_errors=True)
+            started = time.perf_counter()
+            subprocess.run([str(exe), "batch", str(videos), "-o", str(out), "--quiet", *extra], check=True)
+            times.append(time.perf_counter() - started)
+        print(f"  {name:<32} best {min(times):6.2f} s  (all: {', '.join(f'{t:.2f}' for t in times)})")
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
