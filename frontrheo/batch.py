@@ -69,11 +69,13 @@ class Job:
     error: str | None = None
 
 
-def find_jobs(source: str | Path, flags: dict) -> list[Job]:
-    """The recordings of a folder or manifest CSV, each with its setup (see module docstring)."""
+def find_jobs(source: str | Path, flags: dict, exclude: Path | None = None) -> list[Job]:
+    """The recordings of a folder or manifest CSV, each with its setup (see module docstring);
+    ``exclude`` (the batch's output folder) is never taken for a folder of images."""
     source = Path(source)
     if source.is_dir():
-        rows = [({"video": p}, None) for p in _recordings_in(source)]
+        skip = None if exclude is None else Path(exclude).resolve()
+        rows = [({"video": p}, None) for p in _recordings_in(source) if p.resolve() != skip]
     elif source.suffix.lower() == ".csv" and source.is_file():
         rows = _manifest_rows(source)
     else:
@@ -371,12 +373,12 @@ def cmd_batch(args) -> int:
     out = Path(args.out) if args.out else Path("results") / (source.stem if source.is_file() else source.name)
     if args.jobs is not None and args.jobs < 1:
         raise SetupError(f"--jobs must be at least 1, got {args.jobs}")
-    jobs = find_jobs(source, setup_flags(args))
+    jobs = find_jobs(source, setup_flags(args), exclude=out)
     import distributed  # noqa: F401  (importing it sets its loggers' levels: override them after)
 
     for name in ("frontrheo", "distributed"):  # per-recording and cluster chatter
         logging.getLogger(name).setLevel(logging.WARNING)
-    with Progress("recordings", quiet=args.quiet) as bar:
+    with Progress("recordings", quiet=args.quiet, every=1) as bar:
         table = run_batch(jobs, out, args.jobs, args.scheduler, progress=bar.update)
     groups = group_statistics(table, out)
     write_batch_outputs(table, groups, out)

@@ -9,11 +9,13 @@ from tqdm import tqdm
 class Progress:
     """A tqdm bar on stderr whose total may be learnt on the first update.
 
-    ``update(done, total)`` takes the index of the item just started (0-based).
+    ``update(done, total)`` takes the index of the item just started (0-based); the bar is
+    redrawn every ``every`` items (1 for slow items such as whole recordings).
     """
 
-    def __init__(self, unit: str, quiet: bool = False, total: int | None = None):
+    def __init__(self, unit: str, quiet: bool = False, total: int | None = None, every: int = 16):
         self.quiet = quiet
+        self.every = every
         self.bar = None if quiet else tqdm(total=total or None, unit=unit[:-1] if unit.endswith("s") else unit,
                                            file=sys.stderr, dynamic_ncols=True, leave=False,
                                            disable=None)
@@ -24,7 +26,7 @@ class Progress:
         if total and not self.bar.total:
             self.bar.total = total
         self.bar.n = index + 1
-        if index % 16 == 0:
+        if index % self.every == 0:
             self.bar.refresh()
 
     def __enter__(self) -> "Progress":

@@ -95,6 +95,7 @@ def test_second_run_does_no_work(first_run, recordings, capsys):
 
 
 def test_interrupted_batch_resumes(first_run, recordings, tmp_path):
+    """Also the in-process path (--jobs 1) giving the parallel run's numbers."""
     out = tmp_path / "out"
     shutil.copytree(first_run[0], out)
     (out / "recordings" / "p500_2" / "input.sha256").unlink()  # killed before its completion mark
@@ -114,12 +115,8 @@ def test_dask_scheduler_gives_the_same_numbers_as_the_local_path(first_run, reco
         assert main(["batch", str(recordings), "-o", str(tmp_path / "dask"), "--quiet",
                      "--scheduler", cluster.scheduler_address]) == 1
     assert (_read(tmp_path / "dask").drop("corrupt")["status"] == "ok").all()
-    serial = tmp_path / "serial"
-    assert main(["batch", str(recordings), "-o", str(serial), "--quiet", "--jobs", "1"]) == 1
-    for name in ("groups.csv", "group_segments.csv", "group_fronts.csv"):
-        dask_table = pd.read_csv(tmp_path / "dask" / name)
-        pd.testing.assert_frame_equal(dask_table, pd.read_csv(serial / name))
-        pd.testing.assert_frame_equal(dask_table, pd.read_csv(first_run[0] / name))
+    for name in ("groups.csv", "group_segments.csv", "group_fronts.csv"):  # first run: own LocalCluster
+        pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "dask" / name), pd.read_csv(first_run[0] / name))
 
 
 def test_manifest_groups_and_per_row_setup(recordings, tmp_path):
@@ -176,3 +173,13 @@ def test_segment_stats_by_hand():
     assert stats.loc[1.5, "n_replicates"] == 2 and stats.loc[2.5, "n_replicates"] == 1
     assert stats.loc[1.5, "v_mm_s"] == 11.0 and stats.loc[1.5, "v_std_mm_s"] == pytest.approx(np.sqrt(2.0))
     assert np.isnan(stats.loc[2.5, "eta_std_mPa_s"])
+
+
+def test_output_folder_inside_the_source_is_not_a_recording(recordings, tmp_path):
+    source = tmp_path / "src"
+    source.mkdir()
+    shutil.copy(recordings / "p300_1.avi", source)
+    (source / "results").mkdir()
+    (source / "results" / "batch_report.png").write_bytes(b"png")
+    names = [j.name for j in find_jobs(source, {"height": "150um"}, exclude=source / "results")]
+    assert names == ["p300_1"]
