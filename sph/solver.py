@@ -14,12 +14,21 @@ Acceleration of a fluid particle i (thesis Eq. 2.63 in the symmetric form of Eq.
     a_i = − Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij                (pressure)
           + Σ_j m_j 4 ν_ij (r_ij·∇_i W_ij) v_ij / ((ρ_i+ρ_j)(r_ij² + 0.01 h²))   (viscosity)
           + Σ_j F_ij / m_i                                          (Wang pair potential)
+          − Σ_j m_j R (W_ij/W(ds))⁴ ∇_i W_ij                         (anti-clumping)
           + g                                                       (body force)
+
+The anti-clumping term is Monaghan's artificial pressure (J. Comput. Phys. 159, 2000) for the
+pairs the pair potential acts on, with R = |P_coh|/ρ0² and P_coh the cohesive (negative) pair
+virial pressure of the bulk lattice (sph.pair_potential.cohesive_pressure). The attraction is a
+tension carried by the pair force; without this term it clumps particles into pairs and
+triplets (a tensile instability: kernel gradients vanish at r → 0, so pressure cannot separate
+two particles that the cohesion pushes together). Being ∝ W⁴ it acts at r ≲ ds only.
 
 with the wall particles' p, ρ and ghost velocity from :mod:`sph.walls`. The pair force acts
 between the type pairs of the ε table (fluid–fluid only for now; a wall–fluid ε is where
-wetting would enter). Also stored per particle: Σ_j r_ij·F_ij (the pair virial, for the
-mechanical pressure of the droplet diagnostics) and the surface indicator h |Σ_j (m_j/ρ0) ∇W_ij|.
+wetting would enter). Also stored per particle: the virial Σ_j r_ij·F_ij of all conservative
+pair forces (pressure, pair potential, anti-clumping), whose ρ_i/(2 d m_i) multiple is the
+mechanical pressure of the droplet diagnostics, and the surface indicator h |Σ_j (m_j/ρ0) ∇W_ij|.
 """
 
 import logging
@@ -32,9 +41,9 @@ import taichi as ti
 from .eos import TaitEOS
 from .fields import ParticleFields
 from .integrator import VelocityVerlet
-from .kernels import WendlandC2
+from .kernels import WendlandC2, wendland
 from .neighbours import CellGrid
-from .pair_potential import WangPotential
+from .pair_potential import WangPotential, cohesive_pressure
 from .particles import N_TYPES, ParticleSet, ParticleType
 from .viscosity import Newtonian, laminar_term
 from .walls import AdamiWalls
@@ -77,7 +86,6 @@ class SolverConfig:
     free_surface: bool = False
     h_ratio: float = 1.8
     cfl: float = 0.25
-    p_background: float = 0.0
 
     @property
     def h(self) -> float:
@@ -101,10 +109,10 @@ class Solver:
             raise ValueError("particle set and config disagree on the dimension")
         self.config = config
         self.dim = config.dim
+        self.n_fluid = particles.count(ParticleType.FLUID)
         self.f = ParticleFields(particles)
         self.kernel = WendlandC2(config.h, config.dim)
-        self.eos = TaitEOS(config.rho0, config.c0, config.p_background,
-                           0.0 if config.free_surface else -np.inf)
+        self.eos = TaitEOS(config.rho0, config.c0, clamped=config.free_surface)
         self.grid = CellGrid(self.f, config.lower, config.upper, self.kernel.support,
                              config.periodic, max_neighbours(config.h_ratio, config.dim))
         self.pair = WangPotential(config.sigma if config.sigma > 0 else config.spacing)
@@ -115,6 +123,10 @@ class Solver:
         eps[ParticleType.FLUID, ParticleType.FLUID] = config.epsilon
         self.eps_table.from_numpy(eps)
         self.has_pair = bool(config.epsilon != 0.0)
+        # anti-clumping term: R = |P_coh|/ρ0², f = W(r)/W(ds)
+        self.w_ds = float(wendland(config.spacing, config.h, config.dim))
+        self.r_art = abs(cohesive_pressure(config.epsilon, self.pair.sigma, config.spacing,
+                                           config.dim)) / config.rho0**2
         self.g = ti.Vector(list(config.gravity))
         self.eta2 = 0.01 * config.h**2
         self.vec = ti.types.vector(self.dim, float)
@@ -158,14 +170,22 @@ class Solver:
     def _force_task(self, i, j, r, r2, acc: ti.template()):
         kj = self.f.kind[j]
         mj = self.f.mass[j]
-        grad_w = self.kernel.grad_factor(ti.sqrt(r2)) * r
-        acc.a -= mj * (acc.p_rho2 + self.f.p_rho2[j]) * grad_w
+        gf = self.kernel.grad_factor(ti.sqrt(r2))
+        grad_w = gf * r
+        press = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
+        acc.a += press * r
+        acc.virial += acc.m * press * r2
         vj = self.f.v[j] if kj == ParticleType.FLUID else self.f.v_wall[j]
         acc.a += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
                               acc.v - vj, self.eta2)
         if ti.static(self.has_pair):
             eps = self.eps_table[acc.kind, kj]
             if eps != 0.0:
+                fw = self.kernel.value(ti.sqrt(r2)) / self.w_ds
+                fw2 = fw * fw
+                art = -mj * self.r_art * fw2 * fw2 * gf
+                acc.a += art * r
+                acc.virial += acc.m * art * r2
                 fr = self.pair.force_factor(r2, eps)
                 acc.a += (fr / acc.m) * r
                 acc.virial += fr * r2

@@ -1,0 +1,104 @@
+"""Command line: ``sph run CASE.toml -o run.h5 [--arch cpu|gpu] [--quiet]``.
+
+Bad input (missing or invalid case file, unknown key, bad value) and solver stops (a wall
+leak, a blow-up) print one ``error: ...`` line on stderr and exit non-zero, without a
+traceback and without an output file.
+"""
+import argparse
+import logging
+import sys
+import time
+
+log = logging.getLogger("sph")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sph", description="Taichi weakly-compressible SPH solver")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a case file, write an HDF5 run file")
+    run.add_argument("case", help="case file (TOML)")
+    run.add_argument("-o", "--output", required=True, help="output HDF5 file")
+    run.add_argument("--arch", choices=("cpu", "gpu"), default="cpu")
+    run.add_argument("--quiet", action="store_true", help="no progress bar, warnings only")
+    return parser
+
+
+def init_taichi(arch: str, precision: str, quiet: bool = True) -> None:
+    """The one place entry points initialise Taichi. ``gpu`` must find a GPU."""
+    import taichi as ti
+
+    ti.init(arch=ti.cpu if arch == "cpu" else ti.gpu,
+            default_fp=ti.f64 if precision == "f64" else ti.f32,
+            log_level=ti.WARN if quiet else ti.INFO)
+    if arch == "gpu" and ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64):
+        raise RuntimeError("--arch gpu: no GPU backend is available on this machine")
+
+
+class _Progress:
+    """tqdm bar over simulated time with step, t, Δt and the ETA."""
+
+    def __init__(self, end_time: float, every: float = 0.2):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=end_time, unit="s", unit_scale=False, dynamic_ncols=True,
+                        bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}{postfix}]")
+        self.every = every
+        self.last = 0.0
+        self.shown = 0.0
+
+    def __call__(self, t: float, dt: float, steps: int) -> None:
+        now = time.monotonic()
+        if now - self.last >= self.every:
+            self.bar.set_postfix_str(f"step {steps}, dt {dt:.3g} s", refresh=False)
+            self.bar.update(t - self.shown)
+            self.shown = t
+            self.last = now
+
+    def close(self) -> None:
+        self.bar.update(self.bar.total - self.shown)
+        self.bar.close()
+
+
+def run(args) -> int:
+    from .case import load_case
+
+    case = load_case(args.case)
+    init_taichi(args.arch, case.solver.precision, quiet=args.quiet)
+    from .output import RunWriter
+    from .simulation import Simulation
+
+    sim = Simulation(case)
+    particles = sim.scene.particles()
+    progress = None if args.quiet else _Progress(case.end_time)
+    try:
+        with RunWriter(args.output, sim.parameters, case.text, particles.kind, particles.mass) as w:
+            sim.run(w, progress)
+    finally:
+        if progress is not None:
+            progress.close()
+    log.info("wrote %s (%d steps)", args.output, sim.solver.steps)
+    return 0
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO,
+                        format="%(message)s", stream=sys.stderr)
+    from .case import CaseError
+    from .solver import SolverError
+
+    try:
+        return run(args)
+    except (CaseError, SolverError, RuntimeError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2 if isinstance(exc, CaseError) else 1
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,116 @@
+"""HDF5 output of a run (h5py).
+
+Layout:
+    /                     attributes: every resolved parameter (sph.simulation), the case
+                          file text (``case_toml``), ``sph_version``, ``completed``
+    /particles/kind       ParticleType per particle (int8), scene order
+    /particles/mass_kg    mass per particle (kg, or kg/m in 2D)
+    /diagnostics/<name>   one float64 series per diagnostic, a row per sample (names carry
+                          their unit: time_s, kinetic_energy_J, pressure_max_Pa, ...)
+    /snapshots/<k>        attributes time_s, step; datasets x_m, v_m_per_s, rho_kg_per_m3,
+                          p_Pa (float32, gzip), scene order
+
+The file is written as ``<name>.partial`` and renamed when the run completes, so a failed or
+interrupted run leaves no file that looks finished.
+"""
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from . import __version__
+
+_SNAPSHOT_NAMES = {"x": "x_m", "v": "v_m_per_s", "rho": "rho_kg_per_m3", "p": "p_Pa"}
+
+
+class RunWriter:
+    """Context manager writing one run; ``path`` appears only on success."""
+
+    def __init__(self, path, parameters: dict, case_text: str, kind: np.ndarray, mass: np.ndarray,
+                 flush_rows: int = 1000):
+        self.path = Path(path)
+        self.tmp = self.path.with_name(self.path.name + ".partial")
+        self.parameters = parameters
+        self.case_text = case_text
+        self.kind = kind
+        self.mass = mass
+        self.flush_rows = flush_rows
+        self._rows: list[dict] = []
+        self._n_snapshots = 0
+        self.file = None
+
+    def __enter__(self):
+        self.file = h5py.File(self.tmp, "w")
+        attrs = self.file.attrs
+        for key, value in self.parameters.items():
+            attrs[key] = value
+        attrs["case_toml"] = self.case_text
+        attrs["sph_version"] = __version__
+        attrs["completed"] = False
+        self.file.create_dataset("particles/kind", data=self.kind.astype(np.int8))
+        self.file.create_dataset("particles/mass_kg", data=self.mass)
+        self.file.create_group("diagnostics")
+        self.file.create_group("snapshots")
+        return self
+
+    def add_row(self, row: dict) -> None:
+        self._rows.append(row)
+        if len(self._rows) >= self.flush_rows:
+            self._flush()
+
+    def _flush(self) -> None:
+        if not self._rows:
+            return
+        group = self.file["diagnostics"]
+        names = list(self._rows[0])
+        for name in names:
+            values = np.array([r.get(name, np.nan) for r in self._rows], float)
+            if name not in group:
+                group.create_dataset(name, data=values, maxshape=(None,), chunks=True)
+            else:
+                ds = group[name]
+                ds.resize(ds.shape[0] + values.size, axis=0)
+                ds[-values.size:] = values
+        self._rows.clear()
+
+    def add_snapshot(self, time: float, step: int, arrays: dict) -> None:
+        group = self.file["snapshots"].create_group(f"{self._n_snapshots:06d}")
+        group.attrs["time_s"] = time
+        group.attrs["step"] = step
+        for key, name in _SNAPSHOT_NAMES.items():
+            group.create_dataset(name, data=np.asarray(arrays[key], np.float32),
+                                 compression="gzip", compression_opts=4, shuffle=True)
+        self._n_snapshots += 1
+
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            if exc_type is None:
+                self._flush()
+                self.file.attrs["completed"] = True
+        finally:
+            self.file.close()
+        if exc_type is None:
+            os.replace(self.tmp, self.path)
+        else:
+            self.tmp.unlink(missing_ok=True)
+        return False
+
+
+def read_diagnostics(path) -> dict[str, np.ndarray]:
+    """All diagnostic series of a run file."""
+    with h5py.File(path, "r") as f:
+        return {name: ds[()] for name, ds in f["diagnostics"].items()}
+
+
+def read_snapshots(path) -> list[dict]:
+    """All snapshots of a run file: dicts with time_s, step and the particle arrays."""
+    with h5py.File(path, "r") as f:
+        kind = f["particles/kind"][()]
+        out = []
+        for key in sorted(f["snapshots"]):
+            g = f["snapshots"][key]
+            snap = {name: g[name][()] for name in g}
+            snap.update(time_s=float(g.attrs["time_s"]), step=int(g.attrs["step"]), kind=kind)
+            out.append(snap)
+        return out

@@ -1,0 +1,6 @@
+"""Scenes: what a case file's ``scene`` key names."""
+from .droplet import Droplet
+from .hydrostatic import Hydrostatic
+from .poiseuille import Poiseuille
+
+SCENES = {cls.name: cls for cls in (Droplet, Poiseuille, Hydrostatic)}

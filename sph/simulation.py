@@ -1,0 +1,101 @@
+"""A case turned into a running simulation: scene → particles → solver, and the time loop.
+
+Call after ``ti.init`` (entry points only). Resolved parameters (c0, ε, σ, where ε came from)
+are kept in :attr:`Simulation.parameters` and written to the output file.
+"""
+import logging
+import math
+from dataclasses import asdict
+
+from . import calibration
+from .case import Case
+from .diagnostics import Diagnostics
+from .pair_potential import CUTOFF_RATIO, cohesive_pressure, sigma_for_support
+from .particles import ParticleType
+from .scenes import SCENES
+from .solver import Solver, SolverConfig
+
+log = logging.getLogger(__name__)
+
+
+class Simulation:
+    def __init__(self, case: Case):
+        self.case = case
+        fluid = case.fluid
+        self.scene = SCENES[case.scene](case.scene_params, case.dimension, case.spacing, fluid,
+                                        case.solver.h_ratio)
+        particles = self.scene.particles()
+        radius = self.scene.calibration_radius()
+        if fluid.surface_tension:
+            epsilon, k, source = calibration.epsilon_for(fluid.surface_tension, case.spacing,
+                                                         case.dimension, radius)
+            gamma = fluid.surface_tension
+        elif fluid.epsilon:
+            epsilon, source = fluid.epsilon, "given in the case file"
+            k, _ = calibration.calibration_constant(case.dimension, None if radius is None else radius / case.spacing)
+            gamma = k * epsilon / case.spacing ** (case.dimension - 1)
+        else:
+            epsilon, k, gamma, source = 0.0, math.nan, 0.0, "surface tension off"
+        sigma = sigma_for_support(2.0 * case.solver.h_ratio * case.spacing)
+        cohesion = cohesive_pressure(epsilon, sigma, case.spacing, case.dimension)
+        # c0 ≥ 10 v_ref, and ρ0 c0² ≥ 100 |P_coh| so that cohesion compresses the bulk ≤ 1 %
+        c0 = fluid.sound_speed or 10.0 * max(self.scene.reference_velocity(gamma),
+                                             math.sqrt(abs(cohesion) / fluid.density))
+        domain = self.scene.domain()
+        config = SolverConfig(
+            dim=case.dimension, spacing=case.spacing, rho0=fluid.density, mu=fluid.viscosity,
+            c0=c0, gravity=self.scene.gravity(), lower=domain.lower, upper=domain.upper,
+            periodic=domain.periodic, region_lower=domain.region_lower,
+            region_upper=domain.region_upper, epsilon=epsilon, sigma=sigma,
+            free_surface=self.scene.free_surface, h_ratio=case.solver.h_ratio,
+            cfl=case.solver.cfl)
+        self.solver = Solver(particles, config)
+        self.scene.attach(self.solver)
+        self.diagnostics = Diagnostics(self.solver)
+        self.parameters = {
+            "scene": case.scene, "dimension": case.dimension, "spacing_m": case.spacing,
+            "smoothing_length_m": config.h, "sound_speed_m_per_s": c0,
+            "epsilon": epsilon, "sigma_m": sigma, "cohesive_pressure_Pa": cohesion, "cutoff_m": CUTOFF_RATIO * sigma,
+            "surface_tension_target_N_per_m": gamma, "calibration_K": k,
+            "calibration_source": source, "n_fluid": particles.count(ParticleType.FLUID),
+            "n_wall": particles.count(ParticleType.WALL), "end_time_s": case.end_time,
+            "precision": case.solver.precision,
+            **{f"fluid_{key}": (math.nan if v is None else v) for key, v in asdict(fluid).items()},
+            **{f"scene_{key}": v for key, v in asdict(case.scene_params).items()},
+        }
+        log.info("%s %dD: %d fluid + %d wall particles, ds = %.3g m, c0 = %.3g m/s, "
+                 "eps = %.4g (%s)", case.scene, case.dimension, self.parameters["n_fluid"],
+                 self.parameters["n_wall"], case.spacing, c0, epsilon, source)
+
+    def sample(self) -> dict[str, float]:
+        """One diagnostics row: time, step, Δt, the run-wide and the scene's diagnostics."""
+        row = {"time_s": self.solver.t, "step": float(self.solver.steps), "dt_s": self.solver.dt}
+        row.update(self.diagnostics.compute())
+        row.update(self.scene.diagnostics(self.solver))
+        return row
+
+    def snapshot(self) -> dict:
+        return self.solver.f.to_numpy("x", "v", "rho", "p")
+
+    def run(self, writer=None, progress=None) -> None:
+        """Integrate to the case's end time; rows and snapshots go to ``writer``
+        (sph.output.RunWriter) at the case's cadence; ``progress(t, dt, steps)`` after each
+        step."""
+        out = self.case.output
+        end = self.case.end_time
+        solver = self.solver
+        solver.initialise()
+        next_row, next_snap = 0.0, 0.0
+        while True:
+            if writer is not None:
+                if solver.t >= next_row - 1e-12 * end:
+                    writer.add_row(self.sample())
+                    next_row = solver.t + out.diagnostics_interval
+                if solver.t >= next_snap - 1e-12 * end:
+                    writer.add_snapshot(solver.t, solver.steps, self.snapshot())
+                    next_snap = (math.floor(solver.t / out.snapshot_interval + 1e-9) + 1) * out.snapshot_interval
+            if solver.t >= end * (1 - 1e-12):
+                break
+            dt = solver.step()
+            if progress is not None:
+                progress(solver.t, dt, solver.steps)
