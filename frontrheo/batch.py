@@ -47,8 +47,6 @@ from .config import KEYS, Setup, resolve_setup
 from .errors import FrontrheoError, SetupError
 from .groups import estimate_stats, mean_front, segment_stats
 
-log = logging.getLogger(__name__)
-
 VIDEO_SUFFIXES = {".avi", ".mp4", ".mov", ".mkv", ".tif", ".tiff"}
 HASH_FILE = "input.sha256"
 FAILED_SUFFIX = ".failed.json"
@@ -115,10 +113,12 @@ def _manifest_rows(path: Path) -> list[tuple[dict, str | None]]:
             raise SetupError(f"{path}: unknown manifest column(s) {', '.join(unknown)} "
                              f"(known: video, group, {', '.join(KEYS)})")
         rows = []
-        for raw in reader:
+        for line, raw in enumerate(reader, start=2):
             row = {k.strip(): v.strip() for k, v in raw.items() if k and v and v.strip()}
-            if "video" not in row:
+            if not row:
                 continue
+            if "video" not in row:
+                raise SetupError(f"{path}, line {line}: no video")
             if "tube" in row:
                 row["tube"] = [t.strip() for t in row["tube"].split(";") if t.strip()]
             video = Path(row["video"])

@@ -21,7 +21,6 @@ particle trace is reported: RMS and bias [px] and the estimates it would have gi
 from __future__ import annotations
 
 import json
-import logging
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,8 +37,6 @@ from .groups import estimate_stats, mean_front
 from .kinematics import FrontTrace
 from .runfile import RunFile, read_run, read_video_frames
 from .theory import front_position, front_time
-
-log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -82,6 +79,8 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     if fronts:
         t_ref = (lambda x: float(front_time(x, setup.drive, K, n, setup.channel, setup.tubes)))
         exp_front, x_ref = mean_front(list(fronts.values()), t_ref)
+        if not len(exp_front):
+            notes.append(f"not every experiment reaches x_ref = {x_ref:.3f} mm: no mean front to compare")
         exp_front["x_theory_mm"] = front_position(exp_front["t_s"], setup.drive, K, n, setup.channel,
                                                   setup.tubes) * 1e3
         pairs.append(_pair("exp vs theory", exp_front["x_mm"], exp_front["x_theory_mm"]))

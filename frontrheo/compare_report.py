@@ -21,7 +21,7 @@ def compare_figure(comp, path: str | Path) -> Path:
     ax_x, ax_v, ax_tau, ax_eta = axes.ravel()
     sim = comp.sim_front
     t_end = sim["t_s"].iloc[-1]
-    if comp.exp_front is not None:
+    if comp.exp_front is not None and len(comp.exp_front):
         t_end = max(t_end, comp.exp_front["t_s"].iloc[-1])
         e = comp.exp_front.iloc[::max(len(comp.exp_front) // 40, 1)]
         ax_x.errorbar(e["t_s"] * 1e3, e["x_mm"], yerr=np.nan_to_num(e["x_std_mm"].to_numpy(float)), fmt="o", ms=3,

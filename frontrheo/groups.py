@@ -61,9 +61,13 @@ def aligned_fronts(fronts: Sequence[pd.DataFrame],
 def mean_front(fronts: Sequence[pd.DataFrame], t_ref: Callable[[float], float] = lambda _x: 0.0) -> tuple[pd.DataFrame, float]:
     """Mean ± std of x(t) over aligned replicates on a common grid [t_s, x_mm, x_std_mm, n].
 
-    The grid spans the times all replicates cover, at the finest median frame interval.
-    Returns the table and x_ref [mm] (see the module docstring).
+    The grid spans the times all replicates cover, at the finest median frame interval;
+    it is empty when some replicate never reaches x_ref. Returns the table and x_ref [mm]
+    (see the module docstring).
     """
+    columns = ["t_s", "x_mm", "x_std_mm", "n_replicates"]
+    if any(f["x_mm"].max() < reference_position(fronts) for f in fronts):
+        return pd.DataFrame(columns=columns), reference_position(fronts)
     shifted, x_ref = aligned_fronts(fronts, t_ref)
     t_lo = max(f["t_s"].iloc[0] for f in shifted)
     t_hi = min(f["t_s"].iloc[-1] for f in shifted)
@@ -72,7 +76,7 @@ def mean_front(fronts: Sequence[pd.DataFrame], t_ref: Callable[[float], float] =
     grid = grid[grid <= t_hi]
     xs = np.array([np.interp(grid, f["t_s"], f["x_mm"]) for f in shifted])
     return pd.DataFrame({"t_s": grid, "x_mm": xs.mean(axis=0), "x_std_mm": _std(xs),
-                         "n_replicates": len(shifted)}), x_ref
+                         "n_replicates": len(shifted)}, columns=columns), x_ref
 
 
 def segment_stats(tables: Sequence[pd.DataFrame]) -> pd.DataFrame:

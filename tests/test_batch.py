@@ -183,3 +183,10 @@ def test_output_folder_inside_the_source_is_not_a_recording(recordings, tmp_path
     (source / "results" / "batch_report.png").write_bytes(b"png")
     names = [j.name for j in find_jobs(source, {"height": "150um"}, exclude=source / "results")]
     assert names == ["p300_1"]
+
+
+def test_replicates_that_do_not_overlap_give_no_mean_front():
+    a = pd.DataFrame({"t_s": [0.0, 0.1, 0.2], "x_mm": [1.0, 2.0, 3.0]})
+    b = pd.DataFrame({"t_s": [0.0, 0.1, 0.2], "x_mm": [4.0, 5.0, 6.0]})
+    front, x_ref = mean_front([a, b])
+    assert x_ref == 4.0 and len(front) == 0 and list(front.columns) == ["t_s", "x_mm", "x_std_mm", "n_replicates"]
