@@ -166,7 +166,7 @@ def track_profile(frames: Iterable[np.ndarray], direction: str = "left-to-right"
             continue
         if subpixel:
             slope = float(wet[i - 1] - wet[i])  # wet fraction lost per px across the crossing
-            x = i - 0.5 + (wet[i - 1] - 0.5) / slope
+            x = i - 0.5 + float(wet[i - 1] - 0.5) / slope
             err = sigma / abs(contrast) / slope
         else:
             x, err = float(i), _QUANTISATION

@@ -43,12 +43,14 @@ SETUP = build_setup({"height": "150um", "pressure": "400Pa", "tube": ["5cm:125um
 ETA = 1e-3  # Pa·s
 BASE_SPEED = 3.0  # px/frame
 ENTRY_FRAME = 15  # dry frames before the front enters the view
-MAX_FRAMES = 600
+#: fronts slower than this [px/frame] are recorded over SLOW_TRAVEL_PX only (10 000 frames at 0.01 px/frame)
+FULL_VIEW_SPEED = 0.5
+SLOW_TRAVEL_PX = 100
 METHODS = tuple(m for m in ALL_METHODS if m.name in ("thesis full", "project ds2", "profile band", "profile axis"))
 
 #: 1-D axes: Look field (or "speed"), values from benign to harsh, quick subset
 AXES: dict[str, tuple[str, tuple, tuple]] = {
-    "speed_slow": ("speed", (3.0, 1.0, 0.3, 0.1, 0.05, 0.03, 0.02), (3.0, 0.3)),
+    "speed_slow": ("speed", (3.0, 1.0, 0.3, 0.1, 0.05, 0.02, 0.01), (3.0, 0.3)),
     "speed_fast": ("speed", (3.0, 6.0, 10.0, 15.0, 20.0, 30.0, 40.0, 60.0, 80.0), (3.0, 30.0)),
     "flicker": ("flicker", (0.0, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2), (0.0, 0.08)),
     "jitter_px": ("jitter_px", (0.0, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0), (0.0, 1.0)),
@@ -96,11 +98,16 @@ def cases(quick: bool) -> list[Case]:
 
 def recording(case: Case):
     """Frames (list of uint8 arrays), the rendered leading edge of each [px, NaN out of
-    view] and the frame rate [frames/s] of a case."""
+    view] and the frame rate [frames/s] of a case.
+
+    The front enters the view at frame ENTRY_FRAME and crosses it; one slower than
+    FULL_VIEW_SPEED is followed over its first SLOW_TRAVEL_PX (1 mm) only.
+    """
     look = case.look
     v0 = float(front_velocity(look.inlet_offset, SETUP.drive, ETA, 1.0, SETUP.channel, SETUP.tubes))
     fps = v0 * look.px_per_m / case.speed
-    n = ENTRY_FRAME + min(math.ceil(look.width_px / case.speed), MAX_FRAMES - ENTRY_FRAME - 5) + 5
+    travel = look.width_px if case.speed >= FULL_VIEW_SPEED else SLOW_TRAVEL_PX
+    n = ENTRY_FRAME + math.ceil(travel / case.speed) + 5
     t = np.arange(n) / fps
     t0 = ENTRY_FRAME / fps
     x = front_position(np.maximum(t, t0), SETUP.drive, ETA, 1.0, SETUP.channel, SETUP.tubes, look.inlet_offset, t0)
@@ -110,9 +117,10 @@ def recording(case: Case):
     return list(render_frames(x, look)), truth, fps
 
 
-def evaluate(case: Case, methods=METHODS) -> list[dict]:
-    """Track a case with every method and score it (one row per method)."""
-    frames, truth, fps = recording(case)
+def evaluate(case: Case, methods=METHODS, rec=None) -> list[dict]:
+    """Track a case with every method and score it (one row per method); ``rec`` is the
+    case's :func:`recording` when already rendered."""
+    frames, truth, fps = rec or recording(case)
     setup = replace(SETUP, fps=fps, scale=case.look.px_per_m)
     rows = []
     for method in methods:
