@@ -18,7 +18,6 @@ hence every floating-point sum — is deterministic. Particles outside the grid 
 into the border cells, which keeps the search exact (it only costs extra distance checks);
 leaving the fluid region is detected by :mod:`sph.integrator`.
 """
-import itertools
 import math
 
 import numpy as np
@@ -63,7 +62,9 @@ class CellGrid:
                 c = max(int(math.ceil(self.length[axis] / cell)), 1)
             counts.append(c)
         self.counts = tuple(counts)
-        self.width = tuple(self.length[a] / self.counts[a] for a in range(self.dim))
+        # periodic: the period split evenly (width ≥ cell); otherwise exactly ``cell``
+        self.width = tuple(self.length[a] / self.counts[a] if self.periodic[a] else cell
+                           for a in range(self.dim))
         self.n_cells = int(np.prod(self.counts))
         self.cell_of = ti.field(ti.i32, self.n)
         self.count = ti.field(ti.i32, self.n_cells)
@@ -73,10 +74,7 @@ class CellGrid:
         self.n_neighbours = ti.field(ti.i32, self.n)
         self.neighbours = ti.field(ti.i32, (self.n, self.max_neighbours))
         self.overflow = ti.field(ti.i32, ())
-        # offsets of the rows scanned around a cell, over axes 1..d-1
-        steps = tuple(range(-self.reach, self.reach + 1))
-        self._rows = list(itertools.product(steps, repeat=self.dim - 1))
-        self._steps = steps
+        self.n_rows = (2 * self.reach + 1) ** (self.dim - 1)
 
     # ------------------------------------------------------------------ sorting
     @ti.func
@@ -144,15 +142,18 @@ class CellGrid:
     @ti.kernel
     def _build(self):
         self.overflow[None] = 0
+        span = 2 * self.reach + 1
         for i in range(self.n):
             xi = self.fields.x[i]
             c = self.cell_coords(xi)
             count = 0
-            for row in ti.static(self._rows):
+            for row in range(self.n_rows):  # the rows of cells along x around c
                 cc = c
                 inside = True
+                rest = row
                 for a in ti.static(range(1, self.dim)):
-                    k = c[a] + row[a - 1]
+                    k = c[a] + rest % span - self.reach
+                    rest //= span
                     if ti.static(self.periodic[a]):
                         k = (k + self.counts[a]) % self.counts[a]
                     elif k < 0 or k >= self.counts[a]:
@@ -160,7 +161,7 @@ class CellGrid:
                     cc[a] = k
                 if inside:
                     if ti.static(self.periodic[0]):
-                        for dx in ti.static(self._steps):
+                        for dx in range(-self.reach, self.reach + 1):
                             cc[0] = (c[0] + dx + self.counts[0]) % self.counts[0]
                             cell = self.linear(cc)
                             count = self._scan(i, xi, self.start[cell], self.start[cell + 1], count)
