@@ -24,8 +24,11 @@ unexpected errors and lost workers are retried on every run.
 
 Recordings run on a :class:`distributed.LocalCluster` with one single-threaded worker
 process per core (``--jobs``; ``--jobs 1`` runs in this process), or on an existing
-cluster (``--scheduler ADDRESS``; the workers must see the same paths). Workers return
-a small status dict; the results stay on disk.
+cluster (``--scheduler ADDRESS``; the workers must see the same paths and have frontrheo
+installed). A LocalCluster rather than dask's plain multiprocessing scheduler: local and
+remote batches share one code path (futures collected as they finish, which drives the
+progress bar), and a worker that crashes on a recording is restarted by its nanny while
+the batch goes on. Workers return a small status dict; the results stay on disk.
 """
 from __future__ import annotations
 

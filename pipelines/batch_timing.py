@@ -3,7 +3,8 @@
 Two conditions (water, 150 µm channel, 300 and 500 Pa) with six replicates each, 800×300 px
 at 120 px/mm like the bundled samples (frontrheo.synthetic_batch). Each configuration runs
 the command line in a fresh output folder, so the times include start-up (and, in parallel,
-the local Dask cluster's), as a user sees them.
+the local Dask cluster's), as a user sees them; "work" is the sum of the per-recording
+times in batch.csv (analysis and writing its results), the rest is start-up and overhead.
 
     python pipelines/batch_timing.py [--repeat 2] [--work /tmp/batch_timing]
 """
@@ -16,6 +17,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+import pandas as pd
 
 from frontrheo.synthetic import Look
 from frontrheo.synthetic_batch import write_replicates
@@ -36,14 +39,17 @@ def main() -> None:
     configs = {"serial (--jobs 1)": ["--jobs", "1"], f"parallel ({os.cpu_count()} workers, default)": []}
     print(f"{n} recordings, {os.cpu_count()} cores, load average before: {os.getloadavg()[0]:.2f}")
     for name, extra in configs.items():
-        times = []
+        times, work = [], []
         for _ in range(args.repeat):
             out = args.work / "out"
             shutil.rmtree(out, ignore_errors=True)
             started = time.perf_counter()
             subprocess.run([str(exe), "batch", str(videos), "-o", str(out), "--quiet", *extra], check=True)
             times.append(time.perf_counter() - started)
-        print(f"  {name:<32} best {min(times):6.2f} s  (all: {', '.join(f'{t:.2f}' for t in times)})")
+            work.append(float(pd.read_csv(out / "batch.csv")["seconds"].sum()))
+        best = times.index(min(times))
+        print(f"  {name:<32} best {times[best]:6.2f} s wall, work {work[best]:5.2f} s  "
+              f"(all: {', '.join(f'{t:.2f}' for t in times)})")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
