@@ -49,6 +49,7 @@ from . import __version__
 from .config import KEYS, Setup, resolve_setup
 from .errors import FrontrheoError, SetupError
 from .groups import estimate_stats, mean_front, segment_stats
+from .video import IMAGE_SUFFIXES
 
 VIDEO_SUFFIXES = {".avi", ".mp4", ".mov", ".mkv", ".tif", ".tiff"}
 HASH_FILE = "input.sha256"
@@ -99,8 +100,7 @@ def _recordings_in(folder: Path) -> list[Path]:
             continue
         if p.is_file() and p.suffix.lower() in VIDEO_SUFFIXES:
             out.append(p)
-        elif p.is_dir() and any(c.suffix.lower() in {".png", ".tif", ".tiff", ".bmp", ".jpg", ".jpeg"}
-                                for c in p.iterdir()):
+        elif p.is_dir() and any(c.suffix.lower() in IMAGE_SUFFIXES for c in p.iterdir()):
             out.append(p)
     return out
 
@@ -131,6 +131,8 @@ def _manifest_rows(path: Path) -> list[tuple[dict, str | None]]:
 
 
 def _job(recording: Path, name: str, group: str | None, values: dict) -> Job:
+    if not recording.exists():
+        return Job(recording, name, group or "unknown", error=f"no such file or folder: {recording}")
     try:
         setup = resolve_setup(recording, values)
         digest = input_hash(recording, setup)
@@ -179,6 +181,7 @@ def analyse_recording(job: Job, folder: Path) -> dict:
     except FrontrheoError as exc:  # bad input: the same input fails the same way
         status, reason, summ = "failed", str(exc), {}
         shutil.rmtree(folder, ignore_errors=True)  # results of an earlier input are not current
+        folder.parent.mkdir(parents=True, exist_ok=True)
         _write_text(failed_mark, json.dumps({"input_sha256": job.digest, "reason": reason}) + "\n")
     except Exception as exc:  # a crash in one recording must not stop the batch
         status, reason, summ = "failed", f"unexpected {type(exc).__name__}: {exc}", {}
@@ -191,8 +194,7 @@ def run_batch(jobs: list[Job], out: str | Path, n_workers: int | None = None, sc
     recording: status ``ok``, ``current`` (skipped, results up to date) or ``failed``;
     a failure of unchanged input is reported again without redoing it)."""
     out = Path(out).resolve()
-    results = out / "recordings"
-    results.mkdir(parents=True, exist_ok=True)
+    results = out / "recordings"  # created by the first write into it
     for stale in results.glob(".*"):  # temporary folders of an interrupted write
         shutil.rmtree(stale, ignore_errors=True)
     rows: dict[str, dict] = {}
@@ -230,7 +232,8 @@ def _execute(todo: list, n_workers: int | None, scheduler: str | None):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR)
     try:
-        with Client(cluster if cluster is not None else scheduler) as client:
+        client = Client(cluster) if cluster is not None else _connect(scheduler)
+        with client:
             futures = {client.submit(analyse_recording, job, folder, pure=False): job for job, folder in todo}
             for fut in as_completed(futures):
                 try:
@@ -240,6 +243,15 @@ def _execute(todo: list, n_workers: int | None, scheduler: str | None):
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def _connect(address: str):
+    from distributed import Client
+
+    try:
+        return Client(address, timeout="10s")
+    except (OSError, ValueError) as exc:  # refused, unreachable, timed out, bad address
+        raise SetupError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
 
 
 def _row(job: Job, status: str, reason: str, folder: Path | None, summ: dict, seconds: float) -> dict:
@@ -297,6 +309,7 @@ def write_batch_outputs(table: pd.DataFrame, groups: dict[str, dict], out: str |
     from .output import write_json
 
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     _atomic(out / "batch.csv", lambda p: table.to_csv(p, index=False, float_format="%.6g"))
     stats = [g["stats"] for g in groups.values()]
     columns = [k for k in (stats[0] if stats else {}) if k != "recordings"]

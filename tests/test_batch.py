@@ -190,3 +190,10 @@ def test_replicates_that_do_not_overlap_give_no_mean_front():
     b = pd.DataFrame({"t_s": [0.0, 0.1, 0.2], "x_mm": [4.0, 5.0, 6.0]})
     front, x_ref = mean_front([a, b])
     assert x_ref == 4.0 and len(front) == 0 and list(front.columns) == ["t_s", "x_mm", "x_std_mm", "n_replicates"]
+
+
+def test_missing_manifest_video_is_a_failed_recording(tmp_path):
+    manifest = tmp_path / "m.csv"
+    manifest.write_text("video,height\nabsent.avi,150um\n")
+    (job,) = find_jobs(manifest, {})
+    assert job.setup is None and job.error == f"no such file or folder: {tmp_path / 'absent.avi'}"
