@@ -9,7 +9,8 @@ Three x(t) curves are compared, as in thesis Tables 5.1, 5.2, 6.2 and 6.3:
 * the experiment: one or more front.csv tables (``analyze`` or ``batch`` results). A
   recording's clock starts anywhere, so each is shifted in time to pass the reference
   position x_ref (:mod:`frontrheo.groups`) when the theory does; several replicates give
-  mean ± std on a common grid.
+  mean ± std on a common grid. Experiments are re-analysed with the run's setup (a note
+  says where the recorded setup differs).
 
 "A vs B" reports MSE = mean (x_A − x_B)² [mm²] and R² = 1 − Σ(x_A − x_B)²/Σ(x_A − mean x_A)²
 (A is the data, B the model), at A's times where both exist. The simulated and the
@@ -224,8 +225,9 @@ def _tracker_check(run: RunFile, setup: Setup) -> tuple[dict, dict]:
 
 
 def write_comparison(comp: Comparison, out: str | Path) -> Path:
-    """comparison.csv (pairs), estimates.csv, sim_front.csv, sim_segments.csv,
-    exp_front.csv (with experiments), comparison.json and compare.png, atomically."""
+    """comparison.csv (pairs), estimates.csv, sim_front.csv, sim_segments.csv, with
+    experiments exp_front.csv and exp_segments.csv (re-analysed with the run's setup),
+    comparison.json and compare.png; atomically."""
     from .compare_report import compare_figure
     from .output import atomic_folder, write_json
 
@@ -235,8 +237,10 @@ def write_comparison(comp: Comparison, out: str | Path) -> Path:
         comp.estimates.to_csv(tmp / "estimates.csv", index=False, float_format="%.6g")
         comp.sim_front.to_csv(tmp / "sim_front.csv", index=False, float_format="%.8g")
         comp.sim.segments.to_csv(tmp / "sim_segments.csv", index=False, float_format="%.6g")
-        if comp.exp_front is not None:
+        if comp.exp:
             comp.exp_front.to_csv(tmp / "exp_front.csv", index=False, float_format="%.8g")
+            exp_segments = pd.concat([rh.segments.assign(experiment=name) for name, rh in comp.exp.items()])
+            exp_segments.to_csv(tmp / "exp_segments.csv", index=False, float_format="%.6g")
         write_json(tmp / "comparison.json", _document(comp))
         compare_figure(comp, tmp / "compare.png")
     return out
@@ -276,7 +280,7 @@ def format_comparison(comp: Comparison, out: Path | None = None) -> str:
     lines.extend(f"  note: {n}" for n in comp.notes)
     if out is not None:
         lines.append(f"  written: {out}/ (comparison.csv, estimates.csv, sim_front.csv, sim_segments.csv, "
-                     f"{'exp_front.csv, ' if comp.exp_front is not None else ''}comparison.json, compare.png)")
+                     f"{'exp_front.csv, exp_segments.csv, ' if comp.exp else ''}comparison.json, compare.png)")
     return "\n".join(lines)
 
 

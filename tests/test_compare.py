@@ -8,7 +8,7 @@ import pytest
 
 from frontrheo.analysis import analyze_video
 from frontrheo.cli import main
-from frontrheo.compare import compare
+from frontrheo.compare import compare, write_comparison
 from frontrheo.output import write_results
 from frontrheo.runfile import Rendering, lumped_run, write_run
 from frontrheo.synthetic import Look, render_frames, synthesize
@@ -87,6 +87,10 @@ def test_experiments_are_averaged_and_compared(tmp_path, lumped):
     mean = comp.estimates.set_index("source").loc["exp mean ± std"]
     assert mean["eta_mPa_s"] == pytest.approx(1.0, rel=0.02) and mean["eta_std_mPa_s"] < 0.01
     assert set(comp.exp) == {"exp0", "exp1", "exp2"}
+    out = write_comparison(comp, tmp_path / "cmp")
+    segments = pd.read_csv(out / "exp_segments.csv")
+    assert set(segments["experiment"]) == set(comp.exp) and "eta_mPa_s" in segments
+    assert pd.read_csv(out / "exp_front.csv")["n_replicates"].iloc[0] == 3
 
 
 @pytest.mark.parametrize("held", [False, True], ids=["video file", "frames in run.h5"])
