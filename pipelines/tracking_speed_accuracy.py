@@ -165,9 +165,8 @@ def measure(workdir: Path, quick: bool, repeats: int) -> pd.DataFrame:
         setup, truth = render_case(path, keys, fluid, look.with_(seed=k))
         setup = replace(setup, scale=look.px_per_m)
         truth_px = truth["x_px"].to_numpy()
-        t0 = time.perf_counter()
         decoded = list(prefetch(open_frames(path)))
-        decode_fps = len(decoded) / (time.perf_counter() - t0)
+        decode_fps = max(_decode_rate(path) for _ in range(repeats))
         for method in METHODS:
             for rep in range(repeats):
                 t0 = time.perf_counter()
@@ -189,6 +188,13 @@ def measure(workdir: Path, quick: bool, repeats: int) -> pd.DataFrame:
                   f"η {r['eta_err_pct']:+.2f} %  {r['frames_per_s']:.0f} frames/s"
                   f"{'  LOST' if r['lost'] else ''} {r['note']}", flush=True)
     return pd.DataFrame(rows)
+
+
+def _decode_rate(path: Path) -> float:
+    """Frames/s of reading the recording through :func:`prefetch`, nothing else."""
+    t0 = time.perf_counter()
+    n = sum(1 for _ in prefetch(open_frames(path)))
+    return n / (time.perf_counter() - t0)
 
 
 def summarize(points: pd.DataFrame) -> pd.DataFrame:
@@ -229,6 +235,7 @@ def plot(summary: pd.DataFrame, path: Path, title: str):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     fig, axes = plt.subplots(1, 3, figsize=(17, 5))
     panels = ((axes[0], "frames_per_s", "end-to-end rate [frames/s] (decode + track)", "rms_px", "front RMS error [px]"),
@@ -246,9 +253,11 @@ def plot(summary: pd.DataFrame, path: Path, title: str):
         ax.step(p[xcol], p[col], where="post", color="k", lw=1, ls="--", label="Pareto front")
         ax.scatter(p[xcol], p[col], facecolor="none", edgecolor="k", s=120, zorder=4)
         if xcol == "frames_per_s":
-            ax.axvline(summary["decode_frames_per_s"].iloc[0], color="grey", lw=0.8, ls=":", label="decode only")
+            ax.axvline(summary["decode_frames_per_s"].iloc[0], color="grey", lw=0.8, ls=":",
+                       label="decode only (mean over recordings)")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel(xlabel + ", best of repeats")
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.3)
