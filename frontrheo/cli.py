@@ -11,6 +11,8 @@ import sys
 from pathlib import Path
 
 from . import __version__
+from .batch import cmd_batch
+from .compare import cmd_compare
 from .errors import FrontrheoError
 
 log = logging.getLogger("frontrheo")
@@ -66,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler instead")
     b.add_argument("--quiet", action="store_true", help="no progress bar or summary table")
     b.add_argument("--debug", action="store_true", help="show tracebacks")
-    b.set_defaults(func=_lazy("batch", "cmd_batch"))
+    b.set_defaults(func=cmd_batch)
     c = sub.add_parser("compare", help="compare a simulated run.h5 with theory and experiments (MSE, R², rheology)")
     c.add_argument("--sim", required=True, metavar="RUN.h5", help="simulated trace in the run.h5 format")
     c.add_argument("--exp", nargs="+", action="extend", metavar="RESULTS",
@@ -75,16 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("-o", "--out", help="output folder (default results/compare-RUN-stem)")
     c.add_argument("--quiet", action="store_true", help="no table on the terminal")
     c.add_argument("--debug", action="store_true", help="show tracebacks")
-    c.set_defaults(func=_lazy("compare", "cmd_compare"))
+    c.set_defaults(func=cmd_compare)
     return parser
-
-
-def _lazy(module: str, name: str):
-    """A command function imported when it runs, so that ``--help`` stays fast."""
-    def run(args: argparse.Namespace) -> int:
-        import importlib
-        return getattr(importlib.import_module(f"frontrheo.{module}"), name)(args)
-    return run
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
