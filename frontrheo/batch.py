@@ -362,7 +362,8 @@ def format_batch(table: pd.DataFrame, groups: dict[str, dict], out: Path) -> str
             est = f"η = {s['eta_mPa_s']:.4f} ± {_fmt(s['eta_std_mPa_s'])} mPa·s"
         else:
             est = f"K = {_fmt(s['K_Pa_sn'])} ± {_fmt(s['K_std_Pa_sn'])} Pa·sⁿ, n = {_fmt(s['n'])} ± {_fmt(s['n_std'])}"
-        lines.append(f"  group {name}: {s['n_replicates']} replicates ({s['fluid']}), {est}")
+        n = s["n_replicates"]
+        lines.append(f"  group {name}: {n} replicate{'s' if n != 1 else ''} ({s['fluid']}), {est}")
     lines.append(f"  written: {out}/ (batch.csv, groups.csv, groups.json, group_fronts.csv, "
                  "group_segments.csv, batch_report.png, recordings/)")
     return "\n".join(lines)
