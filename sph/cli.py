@@ -1,4 +1,5 @@
-"""Command line: ``sph run CASE.toml -o run.h5 [--arch cpu|gpu] [--quiet]``.
+"""Command line: ``sph run CASE.toml -o run.h5 [--arch cpu|gpu] [--quiet]`` and
+``sph render run.h5 -o run.avi`` (sph.render).
 
 Bad input (missing or invalid case file, unknown key, bad value) and solver stops (a wall
 leak, a blow-up) print one ``error: ...`` line on stderr and exit non-zero, without a
@@ -20,6 +21,12 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("-o", "--output", required=True, help="output HDF5 file")
     run.add_argument("--arch", choices=("cpu", "gpu"), default="cpu")
     run.add_argument("--quiet", action="store_true", help="no progress bar, warnings only")
+    render = sub.add_parser("render", help="render a channel run's front trace as a microscope video")
+    render.add_argument("run", help="run file (HDF5) with a front trace")
+    render.add_argument("-o", "--output", required=True, help="output video (.avi)")
+    render.add_argument("--fps", type=float, default=500.0)
+    render.add_argument("--px-per-mm", type=float, default=200.0)
+    render.add_argument("--quiet", action="store_true")
     return parser
 
 
@@ -80,6 +87,14 @@ def run(args) -> int:
     return 0
 
 
+def render(args) -> int:
+    from .render import render_run
+
+    r = render_run(args.run, args.output, px_per_m=args.px_per_mm * 1e3, fps=args.fps)
+    log.info("wrote %s (%g fps, %g px/mm)", r.path, r.fps, r.px_per_m * 1e-3)
+    return 0
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO,
@@ -88,8 +103,8 @@ def main(argv=None) -> int:
     from .solver import SolverError
 
     try:
-        return run(args)
-    except (CaseError, SolverError, RuntimeError) as exc:
+        return run(args) if args.command == "run" else render(args)
+    except (CaseError, SolverError, RuntimeError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2 if isinstance(exc, CaseError) else 1
     except KeyboardInterrupt:

@@ -79,22 +79,27 @@ class Simulation:
 
     def run(self, writer=None, progress=None) -> None:
         """Integrate to the case's end time; rows and snapshots go to ``writer``
-        (sph.output.RunWriter) at the case's cadence; ``progress(t, dt, steps)`` after each
-        step."""
+        (sph.output.RunWriter) at the case's cadence and at the end; ``progress(t, dt, steps)``
+        after each step."""
         out = self.case.output
         end = self.case.end_time
         solver = self.solver
         solver.initialise()
         next_row, next_snap = 0.0, 0.0
+        last_row = last_snap = -1
         while True:
+            done = solver.t >= end * (1 - 1e-12)
             if writer is not None:
-                if solver.t >= next_row - 1e-12 * end:
+                if (solver.t >= next_row - 1e-12 * end or done) and last_row != solver.steps:
                     writer.add_row(self.sample())
                     next_row = solver.t + out.diagnostics_interval
-                if solver.t >= next_snap - 1e-12 * end:
+                    last_row = solver.steps
+                if (solver.t >= next_snap - 1e-12 * end or done) and last_snap != solver.steps:
                     writer.add_snapshot(solver.t, solver.steps, self.snapshot())
-                    next_snap = (math.floor(solver.t / out.snapshot_interval + 1e-9) + 1) * out.snapshot_interval
-            if solver.t >= end * (1 - 1e-12):
+                    interval = out.snapshot_interval
+                    next_snap = (math.floor(solver.t / interval + 1e-9) + 1) * interval
+                    last_snap = solver.steps
+            if done:
                 break
             dt = solver.step()
             if progress is not None:

@@ -1,0 +1,48 @@
+"""Hydrostatic column in a tank of wall particles (Adami et al. 2012 BC), small, 2D.
+
+Checks: the bin-averaged pressure follows ρ g (H − z) within 2 % of ρ g H below the
+kernel-truncated top layer (2h), the bulk density error stays ≤ 1 %, no fluid particle crosses
+a wall, and the kinetic energy of the start-up transient decays.
+"""
+import numpy as np
+
+from sph.case import parse_case
+from sph.particles import ParticleType
+from sph.simulation import Simulation
+
+from conftest import example_case
+
+
+def pressure_profile_error(x, p, height, rho_g, spacing, h):
+    """max |⟨p⟩_bin − ρ g (H − z)| / (ρ g H) over bins of 2 ds below H − 2h."""
+    z = x[:, -1]
+    edges = np.arange(0.0, height - 2 * h, 2 * spacing)
+    worst = 0.0
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (z >= lo) & (z < hi)
+        if m.any():
+            worst = max(worst, abs(p[m].mean() - rho_g * (height - z[m].mean())))
+    return worst / (rho_g * height)
+
+
+def test_column_at_rest():
+    case = parse_case(example_case("hydrostatic2d.toml", spacing=5e-5, end_time=0.02))
+    sim = Simulation(case)
+    sim.solver.initialise()
+    rows = []
+    while sim.solver.t < case.end_time:
+        sim.solver.step()  # raises SolverError on a leak through a wall
+        if sim.solver.steps % 20 == 0:
+            rows.append(sim.sample())
+    a = sim.solver.f.to_numpy("x", "p", "kind")
+    fluid = a["kind"] == ParticleType.FLUID
+    p = case.scene_params
+    rho_g = case.fluid.density * p.gravity
+    err = pressure_profile_error(a["x"][fluid], a["p"][fluid], p.height, rho_g, case.spacing,
+                                 sim.solver.config.h)
+    assert err < 0.02, err
+    assert rows[-1]["density_error_max"] < 0.01
+    ke = np.array([r["kinetic_energy_J"] for r in rows])
+    assert ke[-1] < 0.05 * ke.max()
+    x = a["x"][fluid]
+    assert np.all((x[:, 0] > 0) & (x[:, 0] < p.width) & (x[:, 1] > 0))
