@@ -49,6 +49,12 @@ def _quality(y, model) -> tuple[float, float]:
     return r2, float(np.mean(resid**2))
 
 
+def _finite(r: np.ndarray) -> np.ndarray:
+    """Residuals with non-finite entries (a model pushed out of its domain by a trial
+    step) replaced by a large penalty, so that the fit steps back instead of aborting."""
+    return np.where(np.isfinite(r), r, 1e6)
+
+
 def _x_weights(trace: FrontTrace) -> np.ndarray:
     return 1.0 / np.maximum(trace.x_err, 1e-3 * np.median(trace.x_err) + 1e-12)
 
@@ -68,7 +74,7 @@ def fit_newtonian_front(trace: FrontTrace, drive: float, channel: Channel,
     def model(p, tt):
         return front_position(tt, drive, p["eta_mPa_s"] * 1e-3, 1.0, channel, tubes, p["x0_mm"] * 1e-3, t0)
 
-    out = lmfit.minimize(lambda p: (model(p, t) - x) * w, params)
+    out = lmfit.minimize(lambda p: _finite((model(p, t) - x) * w), params)
     best = out.params
 
     def curve(tt=None):
@@ -97,7 +103,7 @@ def fit_power_law_front(trace: FrontTrace, drive: float, channel: Channel,
     def model(p, tt):
         return front_position(tt, drive, np.exp(p["logK"]), p["n"], channel, tubes, p["x0_mm"] * 1e-3, t0)
 
-    out = lmfit.minimize(lambda p: (model(p, t) - x) * w, params)
+    out = lmfit.minimize(lambda p: _finite((model(p, t) - x) * w), params)
     best = out.params
 
     def curve(tt=None):
@@ -134,7 +140,7 @@ def fit_flow_curve(gamma_a, tau, gamma_rel_err=None, tau_rel_err=None) -> FitRes
     def residual(p):
         sigma = np.sqrt(rt**2 + (p["n"].value * rg) ** 2)
         sigma = np.where(sigma > 0, sigma, 1.0)
-        return (np.log(model(p, gamma_a)) - np.log(tau)) / sigma
+        return _finite((np.log(model(p, gamma_a)) - np.log(tau)) / sigma)
 
     out = lmfit.minimize(residual, params)
     best = out.params
@@ -170,7 +176,7 @@ def fit_front_exponent(trace: FrontTrace, channel: Channel, tubes: Sequence[Tube
         s = np.maximum(tt - t[0] + p["dt0"].value, 0.0)
         return np.exp(p["logA"].value) * s ** p["m"].value
 
-    out = lmfit.minimize(lambda p: (model(p, t) - x) * w, params)
+    out = lmfit.minimize(lambda p: _finite((model(p, t) - x) * w), params)
     best = out.params
 
     def curve(tt=None):

@@ -147,9 +147,9 @@ def front_position(t, drive: float, K: float, n: float, channel: Channel,
     _check_drive(drive)
     c_t, c_ch = _coefficients(n, channel, tubes)
     p = 1.0 + 1.0 / n
-    base = (c_t + c_ch * x0) ** p + p * c_ch * (drive / K) ** (1.0 / n) * (np.asarray(t, float) - t0)
-    x = (np.maximum(base, c_t**p) ** (1.0 / p) - c_t) / c_ch
-    return x
+    start = max(c_t + c_ch * x0, 0.0)  # a start behind the inlet (x0 < −L_eq) is clamped to it
+    base = start**p + p * c_ch * (drive / K) ** (1.0 / n) * (np.asarray(t, float) - t0)
+    return (np.maximum(base, c_t**p) ** (1.0 / p) - c_t) / c_ch
 
 
 def front_time(x, drive: float, K: float, n: float, channel: Channel,
