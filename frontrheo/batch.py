@@ -393,8 +393,8 @@ def cmd_batch(args) -> int:
     jobs = find_jobs(source, setup_flags(args), exclude=out)
     import distributed  # noqa: F401  (importing it sets its loggers' levels: override them after)
 
-    for name in ("frontrheo", "distributed"):  # per-recording and cluster chatter
-        logging.getLogger(name).setLevel(logging.WARNING)
+    logging.getLogger("frontrheo").setLevel(logging.WARNING)  # per-recording chatter
+    logging.getLogger("distributed").setLevel(logging.ERROR)  # cluster start-up and shutdown chatter
     with Progress("recordings", quiet=args.quiet, every=1) as bar:
         table = run_batch(jobs, out, args.jobs, args.scheduler, progress=bar.update)
     groups = group_statistics(table, out)
