@@ -199,7 +199,7 @@ def plot(points: pd.DataFrame, path: Path, title: str):
             y = np.where(np.isfinite(y), y, 1e3)
             ok, lost = sel["passed"].to_numpy(bool), sel["lost"].to_numpy(bool)
             ax.scatter(x[ok], y[ok], color="tab:green", s=22, label="pass")
-            ax.scatter(x[~ok & ~lost], y[~ok & ~lost], color="tab:orange", s=22, label="|η error| > 2 %")
+            ax.scatter(x[~ok & ~lost], y[~ok & ~lost], color="tab:orange", s=22, label="|η error| > 2 % (top: no η)")
             ax.scatter(x[lost], y[lost], color="tab:red", marker="x", s=26, label="front lost")
             ax.axhline(2.0, color="grey", lw=0.8)
             ax.set_yscale("log")
