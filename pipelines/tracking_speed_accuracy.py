@@ -40,7 +40,7 @@ import pandas as pd
 from analyze_benchmark import LOOK, cases, render_case
 from frontrheo.analysis import analyze_trace
 from frontrheo.baselines import track_profile, track_thesis_mog2
-from frontrheo.calibration import ChannelBand, find_channel
+from frontrheo.calibration import find_channel
 from frontrheo.config import Setup
 from frontrheo.errors import FrontrheoError
 from frontrheo.fitting import fit_newtonian_front
