@@ -8,10 +8,12 @@ Each step the particles are counting-sorted by cell and *reordered in memory*, s
   ranges along a periodic x);
 * neighbours are close in memory, which is what makes the loops fast on a CPU cache.
 
-Cells are at least support/reach wide (reach = 2: cells of half the support, so the scanned
-block is 2.5 supports wide instead of 3; 1.7× fewer candidates in 3D). The scan runs once per
-step and stores the neighbours of each particle in a fixed-width list; density, wall and force
-loops then visit true neighbours only.
+Cells are at least (support + skin)/reach wide (reach = 2: cells of half the list radius, so
+the scanned block is 2.5 radii wide instead of 3; 1.7× fewer candidates in 3D). The scan stores
+the particles within support + skin of each particle in a fixed-width list (a Verlet list);
+density, wall and force loops visit the list and skip the pairs beyond the support. Sort, reorder
+and scan are redone only when some particle has moved more than skin/2 since the last build —
+every ~5–10 steps in the shipped scenes — which halves the cost of a step.
 
 Counting is parallel (atomic), the prefix sum and the placement are serial so the order — and
 hence every floating-point sum — is deterministic. Particles outside the grid box are clamped
@@ -36,21 +38,26 @@ class CellGrid:
     periodic : d booleans; periodic axes wrap with period upper − lower and need
         ≥ 2·reach + 1 cells
     max_neighbours : width of the neighbour list; overflowing it is an error
-    reach : cells scanned on each side (cell width ≥ support / reach)
+    skin : list radius beyond the support [m] (0: rebuild every step)
+    reach : cells scanned on each side (cell width ≥ (support + skin) / reach)
     """
 
     def __init__(self, fields, lower, upper, support: float, periodic, max_neighbours: int,
-                 reach: int = 2):
+                 skin: float = 0.0, reach: int = 2):
         self.fields = fields
         self.dim = fields.dim
         self.n = fields.n
         self.support2 = float(support) ** 2
+        self.list2 = float(support + skin) ** 2
+        self.half_skin2 = (0.5 * float(skin)) ** 2
+        self.builds = 0
+        self._fresh = False
         self.lower = tuple(float(v) for v in lower)
         self.length = tuple(float(u) - float(l) for l, u in zip(lower, upper))
         self.periodic = tuple(bool(p) for p in periodic)
         self.reach = int(reach)
         self.max_neighbours = int(max_neighbours)
-        cell = float(support) / self.reach
+        cell = float(support + skin) / self.reach
         counts = []
         for axis in range(self.dim):
             if self.periodic[axis]:
@@ -74,6 +81,10 @@ class CellGrid:
         self.n_neighbours = ti.field(ti.i32, self.n)
         self.neighbours = ti.field(ti.i32, (self.n, self.max_neighbours))
         self.overflow = ti.field(ti.i32, ())
+        self.x_build = ti.Vector.field(self.dim, float, self.n)
+        self.moved2 = ti.field(float, ())
+        self.block = 1024
+        self.n_blocks = (self.n + self.block - 1) // self.block
         self.n_rows = (2 * self.reach + 1) ** (self.dim - 1)
 
     # ------------------------------------------------------------------ sorting
@@ -133,7 +144,7 @@ class CellGrid:
     def _scan(self, i, xi, first, last, count):
         for j in range(first, last):
             r = self.separation(xi, self.fields.x[j])
-            if r.dot(r) < self.support2 and j != i:
+            if r.dot(r) < self.list2 and j != i:
                 if count < self.max_neighbours:
                     self.neighbours[i, count] = j
                 count += 1
@@ -175,10 +186,37 @@ class CellGrid:
             if count > self.max_neighbours:
                 ti.atomic_max(self.overflow[None], count)
 
+    @ti.kernel
+    def _remember_positions(self):
+        for i in range(self.n):
+            self.x_build[i] = self.fields.x[i]
+
+    @ti.kernel
+    def _max_moved2(self):
+        self.moved2[None] = 0.0
+        for b in range(self.n_blocks):
+            worst = 0.0
+            for i in range(b * self.block, ti.min((b + 1) * self.block, self.n)):
+                d = self.fields.x[i] - self.x_build[i]
+                worst = ti.max(worst, d.dot(d))
+            ti.atomic_max(self.moved2[None], worst)
+
+    def stale(self) -> bool:
+        """Whether a particle moved more than skin/2 since the last build (or none yet)."""
+        if not self._fresh:
+            return True
+        if self.half_skin2 == 0.0:
+            return True
+        self._max_moved2()
+        return not self.moved2[None] < self.half_skin2
+
     def update(self) -> None:
         """Sort by cell, reorder the particle fields, and rebuild the neighbour lists."""
         self.sort()
         self._build()
+        self._remember_positions()
+        self._fresh = True
+        self.builds += 1
         worst = int(self.overflow[None])
         if worst:
             raise OverflowError(f"a particle has {worst} neighbours, more than the list holds "
@@ -191,4 +229,6 @@ class CellGrid:
         for k in range(self.n_neighbours[i]):
             j = self.neighbours[i, k]
             r = self.separation(xi, self.fields.x[j])
-            task(i, j, r, r.dot(r), ret)
+            r2 = r.dot(r)
+            if r2 < self.support2:
+                task(i, j, r, r2, ret)

@@ -2,7 +2,8 @@
 
 One step, as :meth:`Solver.step` reads:
 
-    kick–drift (Verlet) → sort by cell → density (summation) → EOS (Tait) → wall BC (Adami)
+    kick–drift (Verlet) → [sort by cell, neighbour lists: when stale] → density (summation)
+    → EOS (Tait) → wall BC (Adami)
     → viscosity model → scene boundary hooks → forces → kick → next Δt (Eq. 2.69 + CFL).
 
 Density by summation (thesis Eq. 3.2), over fluid and wall particles:
@@ -12,7 +13,7 @@ Density by summation (thesis Eq. 3.2), over fluid and wall particles:
 Acceleration of a fluid particle i (thesis Eq. 2.63 in the symmetric form of Eq. 3.4):
 
     a_i = − Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij                (pressure)
-          + Σ_j m_j 4 ν_ij (r_ij·∇_i W_ij) v_ij / ((ρ_i+ρ_j)(r_ij² + 0.01 h²))   (viscosity)
+          + C Σ_j m_j 4 ν_ij (r_ij·∇_i W_ij) v_ij / ((ρ_i+ρ_j)(r_ij² + 0.01 h²))   (viscosity)
           + Σ_j F_ij / m_i                                          (Wang pair potential)
           − Σ_j m_j R (W_ij/W(ds))⁴ ∇_i W_ij                         (anti-clumping)
           + g                                                       (body force)
@@ -24,7 +25,8 @@ tension carried by the pair force; without this term it clumps particles into pa
 triplets (a tensile instability: kernel gradients vanish at r → 0, so pressure cannot separate
 two particles that the cohesion pushes together). Being ∝ W⁴ it acts at r ≲ ds only.
 
-with the wall particles' p, ρ and ghost velocity from :mod:`sph.walls`. The pair force acts
+with the wall particles' p, ρ and ghost velocity from :mod:`sph.walls`, and C the lattice
+normalisation of the viscous Laplacian (1.021 in 2D, 1.014 in 3D; sph.viscosity). The pair force acts
 between the type pairs of the ε table (fluid–fluid only for now; a wall–fluid ε is where
 wetting would enter). Also stored per particle: the virial Σ_j r_ij·F_ij of all conservative
 pair forces (pressure, pair potential, anti-clumping), whose ρ_i/(2 d m_i) multiple is the
@@ -45,10 +47,13 @@ from .kernels import WendlandC2, wendland
 from .neighbours import CellGrid
 from .pair_potential import WangPotential, cohesive_pressure
 from .particles import N_TYPES, ParticleSet, ParticleType
-from .viscosity import Newtonian, laminar_term
+from .viscosity import Newtonian, laminar_term, lattice_correction
 from .walls import AdamiWalls
 
 log = logging.getLogger(__name__)
+
+#: Verlet-list skin, as a fraction of the kernel support (sph.neighbours)
+SKIN = 0.1
 
 
 class SolverError(RuntimeError):
@@ -114,7 +119,8 @@ class Solver:
         self.kernel = WendlandC2(config.h, config.dim)
         self.eos = TaitEOS(config.rho0, config.c0, clamped=config.free_surface)
         self.grid = CellGrid(self.f, config.lower, config.upper, self.kernel.support,
-                             config.periodic, max_neighbours(config.h_ratio, config.dim))
+                             config.periodic, max_neighbours(config.h_ratio * (1 + SKIN), config.dim),
+                             skin=SKIN * self.kernel.support)
         self.pair = WangPotential(config.sigma if config.sigma > 0 else config.spacing)
         if self.pair.rc > self.kernel.support:
             raise ValueError("pair-potential cutoff exceeds the kernel support")
@@ -129,9 +135,10 @@ class Solver:
                                            config.dim)) / config.rho0**2
         self.g = ti.Vector(list(config.gravity))
         self.eta2 = 0.01 * config.h**2
+        self.visc_correction = lattice_correction(config.spacing, config.h, config.dim)
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
-        self.force_acc = ti.types.struct(a=self.vec, virial=float, v=self.vec, p_rho2=float,
+        self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
                                          nu=float, rho=float, m=float, kind=ti.i32)
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
@@ -176,8 +183,8 @@ class Solver:
         acc.a += press * r
         acc.virial += acc.m * press * r2
         vj = self.f.v[j] if kj == ParticleType.FLUID else self.f.v_wall[j]
-        acc.a += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
-                              acc.v - vj, self.eta2)
+        acc.visc += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
+                                 acc.v - vj, self.eta2)
         if ti.static(self.has_pair):
             eps = self.eps_table[acc.kind, kj]
             if eps != 0.0:
@@ -195,18 +202,19 @@ class Solver:
         """Acceleration of every fluid particle (pressure, viscosity, pair force, gravity)."""
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
-                acc = self.force_acc(a=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
+                acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
                             nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
                             kind=self.f.kind[i])
                 self.grid.for_each_neighbour(i, self._force_task, acc)
-                self.f.a[i] = acc.a + self.g
+                self.f.a[i] = acc.a + self.visc_correction * acc.visc + self.g
                 self.f.virial[i] = acc.virial
 
     # ------------------------------------------------------------------ step
     def _evaluate(self) -> None:
         """Everything between the drift and the final kick: the new accelerations."""
         try:
-            self.grid.update()
+            if self.grid.stale():
+                self.grid.update()
         except OverflowError as exc:
             raise SolverError(f"at t = {self.t:.6g} s (step {self.steps}): {exc}") from None
         self.density_and_pressure()

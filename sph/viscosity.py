@@ -11,11 +11,33 @@ estimate, the same in 2D and 3D.
 
 The model sets ν_i each step. :class:`Newtonian` gives ν_i = μ/ρ_i; a power law
 (μ = K γ̇ⁿ⁻¹ from the particle shear rate) is the next drop-in with the same ``update``.
-"""
 
+Lattice normalisation. On the particle lattice, with h = 1.8 ds and η² = 0.01 h², this sum
+returns 0.980 (2D) and 0.986 (3D) times the exact Laplacian (of u = y², say): a steady shear
+flow then runs 2.0 % (1.4 %) too fast. :func:`lattice_correction` is that ratio's inverse,
+computed once from the kernel, and scales the term — the same kind of correction as the
+particle mass m = ρ0/Σ_j W_ij that makes the lattice density exactly ρ0.
+"""
+import itertools
+import math
+
+import numpy as np
 import taichi as ti
 
+from .kernels import lattice_sum, wendland_grad_factor
 from .particles import ParticleType
+
+
+def lattice_correction(spacing: float, h: float, dim: int) -> float:
+    """Exact over SPH Laplacian of u = y² on the cubic lattice (volume m/ρ0 per particle)."""
+    reach = int(math.ceil(2.0 * h / spacing))
+    pts = np.array(list(itertools.product(range(-reach, reach + 1), repeat=dim)), float)
+    r_vec = pts[np.any(pts != 0, axis=1)] * spacing
+    r = np.linalg.norm(r_vec, axis=1)
+    volume = 1.0 / lattice_sum(spacing, h, dim)
+    sph = 2.0 * np.sum(volume * (-(r_vec[:, 1] ** 2)) * wendland_grad_factor(r, h, dim) * r**2
+                       / (r**2 + 0.01 * h * h))
+    return 2.0 / sph
 
 
 @ti.data_oriented
@@ -35,5 +57,6 @@ class Newtonian:
 
 @ti.func
 def laminar_term(m_j, nu_i, nu_j, rho_i, rho_j, r, r2, grad_w, v_ij, eta2):
-    """One neighbour's viscous acceleration contribution [m/s²] (Lo & Shao / Morris)."""
+    """One neighbour's viscous acceleration contribution [m/s²] (Lo & Shao / Morris), before
+    the lattice correction (applied once per particle by the caller)."""
     return m_j * 2.0 * (nu_i + nu_j) * r.dot(grad_w) / ((rho_i + rho_j) * (r2 + eta2)) * v_ij

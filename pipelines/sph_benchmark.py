@@ -1,0 +1,147 @@
+"""Speed of the SPH step: nanoseconds per particle per step, 2D and 3D, ~10 K and ~100 K fluid
+particles, with the neighbour count, against a SciPy KD-tree step (the thesis' first code).
+
+The timed step is the full production step of `sph run` on a droplet scene (square or cube of
+water at rest, pair potential on): kick–drift, counting sort and reorder, neighbour lists,
+summation density + Tait, wall pass, viscosity model, forces (pressure, Lo–Shao viscosity, pair
+potential, anti-clumping), kick and the Δt reductions, including the per-step read-back.
+The baseline does the same physics with numpy on the pairs from scipy.spatial.cKDTree
+(query_pairs), vectorised with np.add.at — already far faster than per-particle Python loops.
+
+    python pipelines/sph_benchmark.py [--quick] [--arch cpu|gpu] [--precision f64|f32]
+
+No GPU is used unless --arch gpu is given (and one is present).
+"""
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def droplet_data(dim, n_side, spacing=2e-5):
+    return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": 1.0,
+            "fluid": {"density": 998.0, "viscosity": 1e-3, "surface_tension": 0.0728},
+            "output": {"snapshot_interval": 1.0}, "droplet": {"shape": "box", "size": n_side * spacing}}
+
+
+def time_sph(dim, n_side, steps, repeats):
+    import taichi as ti
+
+    from sph.case import parse_case
+    from sph.simulation import Simulation
+
+    sim = Simulation(parse_case(droplet_data(dim, n_side)))
+    solver = sim.solver
+    solver.initialise()
+    for _ in range(3):  # compile and warm up
+        solver.step()
+    best = math.inf
+    for _ in range(repeats):
+        ti.sync()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            solver.step()
+        ti.sync()
+        best = min(best, (time.perf_counter() - t0) / steps)
+    neighbours = float(solver.grid.n_neighbours.to_numpy()[:solver.f.n].mean())
+    return {"dim": dim, "n": solver.n_fluid, "ns_per_particle_step": best / solver.n_fluid * 1e9,
+            "s_per_step": best, "neighbours": neighbours}
+
+
+def kdtree_step(x, v, a, m, dt, h, dim, rho0, c0, mu, eps, sigma):
+    """One velocity-Verlet step of the same equations with cKDTree pairs (numpy)."""
+    from scipy.spatial import cKDTree
+
+    from sph import kernels, pair_potential
+
+    v = v + 0.5 * dt * a
+    x = x + dt * v
+    pairs = cKDTree(x).query_pairs(2 * h, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    r = x[i] - x[j]
+    d = np.linalg.norm(r, axis=1)
+    w = kernels.wendland(d, h, dim)
+    rho = np.full(len(x), m * kernels.normalisation(h, dim))
+    np.add.at(rho, i, m * w)
+    np.add.at(rho, j, m * w)
+    p = np.maximum(c0**2 * rho0 / 7 * ((rho / rho0) ** 7 - 1), 0.0)
+    gw = kernels.wendland_grad_factor(d, h, dim)[:, None] * r
+    pr = (p / rho**2)[i] + (p / rho**2)[j]
+    vij = v[i] - v[j]
+    nu = mu / rho
+    visc = (m * 2 * (nu[i] + nu[j]) * np.sum(r * gw, axis=1) / ((rho[i] + rho[j]) * (d**2 + 0.01 * h * h)))[:, None] * vij
+    fpair = pair_potential.force_factor(d, eps, sigma)[:, None] * r / m
+    fij = -m * pr[:, None] * gw + fpair
+    acc = np.zeros_like(x)
+    np.add.at(acc, i, fij + visc)
+    np.add.at(acc, j, -fij - visc)
+    v = v + 0.5 * dt * acc
+    return x, v, acc, len(pairs) * 2 / len(x)
+
+
+def time_kdtree(dim, n_side, steps):
+    from sph import kernels, pair_potential
+
+    ds, h = 2e-5, 1.8 * 2e-5
+    axis = (np.arange(n_side) + 0.5) * ds
+    x = np.stack([g.ravel() for g in np.meshgrid(*([axis] * dim), indexing="ij")], axis=1)
+    m = 998.0 / kernels.lattice_sum(ds, h, dim)
+    sigma = pair_potential.sigma_for_support(2 * h)
+    eps = 0.0728 * ds ** (dim - 1) / 3.5
+    v, a = np.zeros_like(x), np.zeros_like(x)
+    x, v, a, nb = kdtree_step(x, v, a, m, 1e-7, h, dim, 998.0, 30.0, 1e-3, eps, sigma)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        x, v, a, nb = kdtree_step(x, v, a, m, 1e-7, h, dim, 998.0, 30.0, 1e-3, eps, sigma)
+    dt = (time.perf_counter() - t0) / steps
+    return {"dim": dim, "n": len(x), "ns_per_particle_step": dt / len(x) * 1e9, "s_per_step": dt,
+            "neighbours": nb}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="~2.5 K and ~10 K particles, fewer steps")
+    ap.add_argument("--arch", choices=("cpu", "gpu"), default="cpu")
+    ap.add_argument("--precision", choices=("f64", "f32"), default="f64")
+    ap.add_argument("--out", default=str(ROOT / "results" / "sph_benchmark.json"))
+    args = ap.parse_args(argv)
+    from sph.cli import init_taichi
+
+    init_taichi(args.arch, args.precision)
+    sizes = {2: (50, 100), 3: (14, 22)} if args.quick else {2: (100, 316), 3: (22, 46)}
+    rows = []
+    for dim in (2, 3):
+        for n_side in sizes[dim]:
+            n = n_side**dim
+            steps = max(5, min(50, int(4e6 / n)))
+            r = time_sph(dim, n_side, steps, repeats=3)
+            r.update(code=f"sph ({args.arch}, {args.precision})")
+            rows.append(r)
+            print(f"{dim}D N={r['n']:7d}: {r['ns_per_particle_step']:8.1f} ns/particle/step "
+                  f"({r['s_per_step']*1e3:.2f} ms/step), {r['neighbours']:.1f} neighbours", flush=True)
+        n_side = sizes[dim][0] if args.quick else (50 if dim == 2 else 14)
+        base = time_kdtree(dim, n_side, 3)
+        base.update(code="numpy + scipy cKDTree")
+        rows.append(base)
+        ours = [r for r in rows if r["dim"] == dim and r["code"].startswith("sph")][0]
+        print(f"{dim}D N={base['n']:7d}: {base['ns_per_particle_step']:8.1f} ns/particle/step with the "
+              f"KD-tree step ({base['neighbours']:.1f} neighbours): "
+              f"{base['ns_per_particle_step'] / ours['ns_per_particle_step']:.0f}× the sph step", flush=True)
+    info = {"cpu_count": os.cpu_count(), "arch": args.arch, "precision": args.precision,
+            "load_average": os.getloadavg(), "rows": rows}
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(info, indent=1))
+    print("wrote", out)
+
+
+if __name__ == "__main__":
+    main()
