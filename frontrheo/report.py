@@ -29,6 +29,15 @@ def _model_params(rh: Rheology):
     return None
 
 
+def _no_stress(ax, seg, what: str) -> bool:
+    """Say so on the axis when there are no stresses to plot (no pressure, no segments)."""
+    if "tau_w_Pa" in seg and len(seg):
+        return False
+    why = "needs the inlet pressure" if "tau_w_Pa" not in seg else "needs a full segment"
+    ax.text(0.5, 0.5, f"{what} {why}", ha="center", va="center", transform=ax.transAxes)
+    return True
+
+
 def plot_front(ax, rh: Rheology, label: str = "tracked", color="C0", model: bool = True):
     tr = rh.trace
     ax.errorbar(tr.t * 1e3, tr.x * 1e3, yerr=tr.x_err * 1e3, fmt=".", ms=3, color=color, label=label, zorder=2)
@@ -59,8 +68,7 @@ def plot_velocity(ax, rh: Rheology, label: str = "segments", color="C0", model: 
 
 def plot_flow_curve(ax, rh: Rheology, label: str = "γ̇_w (Rabinowitsch–Mooney)", color="C0", model: bool = True):
     seg = rh.segments
-    if "tau_w_Pa" not in seg or not len(seg):
-        ax.text(0.5, 0.5, "τ_w needs the inlet pressure", ha="center", va="center", transform=ax.transAxes)
+    if _no_stress(ax, seg, "τ_w"):
         return
     ax.errorbar(seg["gamma_w_1_s"], seg["tau_w_Pa"], xerr=seg["gamma_w_err_1_s"], yerr=seg["tau_w_err_Pa"],
                 fmt="o", color=color, label=label)
@@ -82,8 +90,7 @@ def plot_flow_curve(ax, rh: Rheology, label: str = "γ̇_w (Rabinowitsch–Moone
 
 def plot_viscosity(ax, rh: Rheology, label: str = "segments", color="C0", model: bool = True):
     seg = rh.segments
-    if "eta_mPa_s" not in seg or not len(seg):
-        ax.text(0.5, 0.5, "η needs the inlet pressure", ha="center", va="center", transform=ax.transAxes)
+    if _no_stress(ax, seg, "η"):
         return
     ax.errorbar(seg["x_mid_mm"], seg["eta_mPa_s"], yerr=seg["eta_err_mPa_s"], fmt="o", color=color, label=label)
     params = _model_params(rh)
