@@ -6,7 +6,11 @@ the command line in a fresh output folder, so the times include start-up (and, i
 the local Dask cluster's), as a user sees them; "work" is the sum of the per-recording
 times in batch.csv (analysis and writing its results), the rest is start-up and overhead.
 
-    python pipelines/batch_timing.py [--repeat 2] [--work /tmp/batch_timing]
+    python pipelines/batch_timing.py [--repeat 2] [--frames-factor 1] [--work /tmp/batch_timing]
+
+``--frames-factor k`` records every condition at k times the frame rate (k times the
+frames per recording), for longer recordings; keep 400 fps × k ≤ 1000 (above that the
+synthetic AVI writer switches muxer and the files do not decode cleanly here).
 """
 from __future__ import annotations
 
@@ -21,7 +25,7 @@ from pathlib import Path
 import pandas as pd
 
 from frontrheo.synthetic import Look
-from frontrheo.synthetic_batch import write_replicates
+from frontrheo.synthetic_batch import CONDITIONS, write_replicates
 
 LOOK = Look(width_px=800, height_px=300, px_per_m=120e3)
 
@@ -29,15 +33,19 @@ LOOK = Look(width_px=800, height_px=300, px_per_m=120e3)
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=2, help="runs per configuration (the best is reported)")
+    ap.add_argument("--frames-factor", type=int, default=1, help="frame rate and frame count multiplier")
     ap.add_argument("--work", type=Path, default=Path("/tmp/batch_timing"))
     args = ap.parse_args()
-    videos = args.work / "videos"
+    k = args.frames_factor
+    videos = args.work / f"videos-x{k}"
     if not videos.is_dir():
-        write_replicates(videos, replicates=6, look=LOOK, frames=110)
+        conditions = {name: dict(keys, fps=keys["fps"] * k) for name, keys in CONDITIONS.items()}
+        write_replicates(videos, replicates=6, look=LOOK, frames=110 * k, conditions=conditions)
     n = len(list(videos.glob("*.avi")))
     exe = Path(sys.executable).with_name("frontrheo")
     configs = {"serial (--jobs 1)": ["--jobs", "1"], f"parallel ({os.cpu_count()} workers, default)": []}
-    print(f"{n} recordings, {os.cpu_count()} cores, load average before: {os.getloadavg()[0]:.2f}")
+    print(f"{n} recordings of {110 * k} frames, {os.cpu_count()} cores, "
+          f"load average before: {os.getloadavg()[0]:.2f}")
     for name, extra in configs.items():
         times, work = [], []
         for _ in range(args.repeat):
