@@ -158,15 +158,15 @@ def speed(workdir: Path, quick: bool) -> pd.DataFrame:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="two small cases and a short speed run (CI smoke test)")
+    ap.add_argument("--only", choices=["accuracy", "speed"], help="run one half")
     ap.add_argument("--out", type=Path, default=Path("results/bench"))
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
-        acc = accuracy(Path(tmp), args.quick)
-        spd = speed(Path(tmp), args.quick)
-    acc.to_csv(args.out / "analyze_accuracy.csv", index=False, float_format="%.6g")
-    spd.to_csv(args.out / "analyze_speed.csv", index=False, float_format="%.6g")
-    print(f"written {args.out}/analyze_accuracy.csv, analyze_speed.csv")
+        for name, job in (("accuracy", accuracy), ("speed", speed)):
+            if args.only in (None, name):
+                job(Path(tmp), args.quick).to_csv(args.out / f"analyze_{name}.csv", index=False, float_format="%.6g")
+                print(f"written {args.out}/analyze_{name}.csv")
 
 
 if __name__ == "__main__":
