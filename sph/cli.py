@@ -30,15 +30,30 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _cuda_present() -> bool:
+    import ctypes
+
+    for name in ("libcuda.so.1", "libcuda.so", "nvcuda.dll"):
+        try:
+            ctypes.CDLL(name)
+            return True
+        except OSError:
+            continue
+    return False
+
+
 def init_taichi(arch: str, precision: str, quiet: bool = True) -> None:
-    """The one place entry points initialise Taichi. ``gpu`` must find a GPU."""
+    """The one place entry points initialise Taichi. ``gpu`` means CUDA and must find it
+    (probing other GPU backends on a machine without one can crash the process)."""
+    if arch == "gpu" and not _cuda_present():
+        raise RuntimeError("--arch gpu: no CUDA driver (libcuda) on this machine; use --arch cpu")
     import taichi as ti
 
-    ti.init(arch=ti.cpu if arch == "cpu" else ti.gpu,
+    ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda,
             default_fp=ti.f64 if precision == "f64" else ti.f32,
             log_level=ti.WARN if quiet else ti.INFO)
-    if arch == "gpu" and ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64):
-        raise RuntimeError("--arch gpu: no GPU backend is available on this machine")
+    if arch == "gpu" and ti.lang.impl.current_cfg().arch != ti.cuda:
+        raise RuntimeError("--arch gpu: Taichi could not start CUDA on this machine")
 
 
 class _Progress:
