@@ -5,7 +5,8 @@ Three x(t) curves are compared, as in thesis Tables 5.1, 5.2, 6.2 and 6.3:
 
 * the simulated trace (run.h5 ``/trace``, t = 0 when the front leaves the inlet);
 * the theory for the run's setup and fluid, :func:`frontrheo.theory.front_position` from
-  x = 0 at t = 0 (the closed form, PHYSICS.md "Front dynamics", "Power-law fluid");
+  the run's (x0_m, t0_s), by default x = 0 at t = 0 (the closed form, PHYSICS.md "Front
+  dynamics", "Power-law fluid");
 * the experiment: one or more front.csv tables (``analyze`` or ``batch`` results). A
   recording's clock starts anywhere, so each is shifted in time to pass the reference
   position x_ref (:mod:`frontrheo.groups`) when the theory does; several replicates give
@@ -58,8 +59,7 @@ class Comparison:
 
     def theory(self, t) -> np.ndarray:
         """Theory front position [m] at times ``t`` [s] for the run's setup and fluid."""
-        s = self.setup
-        return front_position(t, s.drive, *self.run.K_n, s.channel, s.tubes)
+        return _theory(self.run, self.setup, t)
 
 
 def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = None) -> Comparison:
@@ -70,7 +70,7 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     notes: list[str] = []
     sim_rh = analyze_trace(run.trace(), setup)
     t = np.asarray(run.t_s, float)
-    theory = front_position(t, setup.drive, K, n, setup.channel, setup.tubes)
+    theory = _theory(run, setup, t)
     sim_front = pd.DataFrame({"t_s": t, "x_sim_mm": run.x_m * 1e3, "x_theory_mm": theory * 1e3})
     pairs = [_pair("sim vs theory", sim_front["x_sim_mm"], sim_front["x_theory_mm"])]
     estimates = [_estimate("theory (run.h5 fluid)", run), {"source": "sim trace", **trace_summary(sim_rh)}]
@@ -78,12 +78,11 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     fronts = _experiments(exp, group, run, notes)
     exp_rh, exp_front, x_ref = {}, None, None
     if fronts:
-        t_ref = (lambda x: float(front_time(x, setup.drive, K, n, setup.channel, setup.tubes)))
+        t_ref = (lambda x: float(front_time(x, setup.drive, K, n, setup.channel, setup.tubes, run.x0_m, run.t0_s)))
         exp_front, x_ref = mean_front(list(fronts.values()), t_ref)
         if not len(exp_front):
             notes.append(f"not every experiment reaches x_ref = {x_ref:.3f} mm: no mean front to compare")
-        exp_front["x_theory_mm"] = front_position(exp_front["t_s"], setup.drive, K, n, setup.channel,
-                                                  setup.tubes) * 1e3
+        exp_front["x_theory_mm"] = _theory(run, setup, exp_front["t_s"]) * 1e3
         pairs.append(_pair("exp vs theory", exp_front["x_mm"], exp_front["x_theory_mm"]))
         inside = (exp_front["t_s"] >= t[0]) & (exp_front["t_s"] <= t[-1])
         sim_at = np.interp(exp_front["t_s"][inside], t, run.x_m * 1e3)
@@ -99,6 +98,11 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
         estimates.append({"source": "sim video (image pipeline)", **video_summary})
     return Comparison(run, setup, sim_rh, sim_front, exp_rh, exp_front, x_ref,
                       pd.DataFrame(pairs), _estimate_table(estimates), tracker, notes)
+
+
+def _theory(run: RunFile, setup: Setup, t) -> np.ndarray:
+    """The lumped theory's x(t) [m] for the run's setup and fluid, from (x0_m, t0_s)."""
+    return front_position(t, setup.drive, *run.K_n, setup.channel, setup.tubes, run.x0_m, run.t0_s)
 
 
 def _pair(name: str, data, model) -> dict:

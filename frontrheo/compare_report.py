@@ -26,7 +26,7 @@ def compare_figure(comp, path: str | Path) -> Path:
         e = comp.exp_front.iloc[::max(len(comp.exp_front) // 40, 1)]
         ax_x.errorbar(e["t_s"] * 1e3, e["x_mm"], yerr=np.nan_to_num(e["x_std_mm"].to_numpy(float)), fmt="o", ms=3,
                       color="C1", capsize=2, label=f"experiment (N = {int(e['n_replicates'].iloc[0])}, mean ± std)")
-    tt = np.linspace(0.0, t_end, 300)
+    tt = np.linspace(comp.run.t0_s, t_end, 300)
     ax_x.plot(tt * 1e3, comp.theory(tt) * 1e3, "k--", lw=1, label="theory")
     ax_x.plot(sim["t_s"] * 1e3, sim["x_sim_mm"], "-", color="C0", lw=1.5, label=f"simulation ({comp.run.generator})")
     ax_x.set(xlabel="t [ms]", ylabel="x from inlet [mm]", title="front position")

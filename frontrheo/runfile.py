@@ -18,6 +18,8 @@ Layout (HDF5, h5py). Required::
 Optional::
 
     /trace/x_err_m        one-sigma error of each position [m] (default 0)
+    x0_m, t0_s            attributes: where and when the front starts, for the theory
+                          (default x = 0 at t = 0: the front leaves the inlet at t = 0)
     video_path            attribute: a rendered video of the run (relative to the run.h5
                           folder, or absolute) — or —
     /video/frames         uint8 [frames, rows, cols] the rendered frames themselves
@@ -48,7 +50,8 @@ from .theory import Channel, Tube
 
 REQUIRED_ATTRS = ("height_m", "width_m", "pressure_Pa", "tube", "fluid", "generator", "version")
 FLUID_MODELS = {"newtonian": ("viscosity_Pa_s",), "power-law": ("K_Pa_sn", "n")}
-VIDEO_ATTRS = ("video_path", "video_fps", "video_t0_s", "video_inlet_offset_m", "video_px_per_m")
+OPTIONAL_ATTRS = ("x0_m", "t0_s", "video_path", "video_fps", "video_t0_s", "video_inlet_offset_m",
+                  "video_px_per_m")
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,8 @@ class RunFile:
     generator: str
     version: str
     x_err_m: np.ndarray | None = None
+    x0_m: float = 0.0
+    t0_s: float = 0.0
     rendering: Rendering | None = None
     extra: dict[str, Any] = field(default_factory=dict)
     source: Path | None = None
@@ -128,6 +133,7 @@ def write_contract(h5, run: RunFile) -> None:
     a["tube"] = json.dumps([{"length_m": t.length, "radius_m": t.radius} for t in run.tube])
     a["fluid"] = json.dumps(run.fluid)
     a["generator"], a["version"] = run.generator, run.version
+    a["x0_m"], a["t0_s"] = run.x0_m, run.t0_s
     r = run.rendering
     if r is not None:
         a["video_fps"], a["video_t0_s"], a["video_inlet_offset_m"] = r.fps, r.t0_s, r.inlet_offset_m
@@ -183,10 +189,11 @@ def read_run(path: str | Path) -> RunFile:
     try:
         tube = tuple(Tube(float(d["length_m"]), float(d["radius_m"])) for d in _json(attrs, "tube", path))
         rendering = _rendering(attrs, holds_frames, path)
-        known = set(REQUIRED_ATTRS) | set(VIDEO_ATTRS)
+        known = set(REQUIRED_ATTRS) | set(OPTIONAL_ATTRS)
         return RunFile(np.asarray(t, float), np.asarray(x, float), float(attrs["height_m"]),
                        float(attrs["width_m"]), float(attrs["pressure_Pa"]), tube, _json(attrs, "fluid", path),
-                       str(attrs["generator"]), str(attrs["version"]), err, rendering,
+                       str(attrs["generator"]), str(attrs["version"]), err, float(attrs.get("x0_m", 0.0)),
+                       float(attrs.get("t0_s", 0.0)), rendering,
                        {k: v for k, v in attrs.items() if k not in known}, path)
     except (RunFileError, SetupError) as exc:
         raise RunFileError(f"{path}: {exc}") from None
@@ -205,12 +212,13 @@ def read_video_frames(path: str | Path) -> np.ndarray:
 
 
 def lumped_run(t_s: Sequence[float], height_m: float, width_m: float, pressure_Pa: float,
-               tube: Sequence[Tube], fluid: dict[str, Any], method: str = "closed-form") -> RunFile:
+               tube: Sequence[Tube], fluid: dict[str, Any], method: str = "closed-form",
+               x0_m: float = 0.0, t0_s: float = 0.0) -> RunFile:
     """The lumped model's trace as a :class:`RunFile` (generator "lumped").
 
     x(t) is :func:`frontrheo.theory.front_position` (``method="closed-form"``) or
     :func:`frontrheo.theory.integrate_front` (``"ode"``) for the drive ΔP + p_c of the
-    setup, from x = 0 at t = 0 (PHYSICS.md "Front dynamics", "Power-law fluid").
+    setup, from x0_m at t0_s (PHYSICS.md "Front dynamics", "Power-law fluid").
     """
     from . import __version__
     from .theory import front_position, integrate_front
@@ -220,10 +228,10 @@ def lumped_run(t_s: Sequence[float], height_m: float, width_m: float, pressure_P
         raise SetupError(f"lumped method must be one of {', '.join(solvers)}, got {method!r}")
     t = np.asarray(t_s, float)
     draft = RunFile(t, np.zeros_like(t), height_m, width_m, pressure_Pa, tuple(tube), dict(fluid),
-                    "lumped", __version__, extra={"lumped_method": method})
+                    "lumped", __version__, x0_m=x0_m, t0_s=t0_s, extra={"lumped_method": method})
     setup = draft.setup()
     K, n = draft.K_n
-    x = solvers[method](t, setup.drive, K, n, setup.channel, setup.tubes)
+    x = solvers[method](t, setup.drive, K, n, setup.channel, setup.tubes, x0_m, t0_s)
     return replace(draft, x_m=np.asarray(x, float))
 
 

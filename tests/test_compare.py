@@ -34,9 +34,10 @@ def _frames(run, t0: float, n: int = 70):
     return t, x
 
 
-@pytest.mark.parametrize("method", ["closed-form", "ode"])
-def test_lumped_run_against_its_own_theory(tmp_path, method):
-    run = lumped_run(np.linspace(0.0, 0.15, 301), fluid=WATER, method=method, **GEOMETRY)
+@pytest.mark.parametrize("method, x0_m, t0_s", [("closed-form", 0.0, 0.0), ("ode", 0.0, 0.0),
+                                                ("ode", 1e-3, 0.02)])
+def test_lumped_run_against_its_own_theory(tmp_path, method, x0_m, t0_s):
+    run = lumped_run(np.linspace(t0_s, 0.15, 301), fluid=WATER, method=method, x0_m=x0_m, t0_s=t0_s, **GEOMETRY)
     comp = compare(write_run(tmp_path / "run.h5", run))
     pair = comp.pairs.set_index("pair").loc["sim vs theory"]
     assert pair["r_squared"] == pytest.approx(1.0, abs=1e-12)

@@ -22,7 +22,7 @@ def run():
 
 def test_round_trip_keeps_every_field(tmp_path, run):
     rendered = RunFile(run.t_s, run.x_m, run.height_m, run.width_m, run.pressure_Pa, run.tube, run.fluid,
-                       "sph-2d", "0.3", x_err_m=np.full(len(run.t_s), 1e-6),
+                       "sph-2d", "0.3", x_err_m=np.full(len(run.t_s), 1e-6), x0_m=1e-4, t0_s=0.002,
                        rendering=Rendering(fps=500.0, path="run.avi", t0_s=-0.02, inlet_offset_m=3e-4,
                                            px_per_m=1e5),
                        extra={"particle_spacing_m": 1e-5, "solver": {"c0": 10.0}})
@@ -32,6 +32,7 @@ def test_round_trip_keeps_every_field(tmp_path, run):
     np.testing.assert_array_equal(back.x_err_m, rendered.x_err_m)
     assert (back.height_m, back.width_m, back.pressure_Pa, back.tube) == (150e-6, 1e-3, 500.0, TUBE)
     assert back.fluid == WATER and (back.generator, back.version) == ("sph-2d", "0.3")
+    assert (back.x0_m, back.t0_s) == (1e-4, 0.002)
     assert back.rendering == Rendering(500.0, tmp_path / "run.avi", -0.02, 3e-4, 1e5)
     assert back.extra == {"particle_spacing_m": 1e-5, "solver": json.dumps({"c0": 10.0})}
     assert not list(tmp_path.glob(".*")), "no temporary file left behind"
