@@ -66,7 +66,6 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     """Compare the run at ``sim`` with theory and with the experiments at ``exp``."""
     run = read_run(sim)
     setup = run.setup()
-    K, n = run.K_n
     notes: list[str] = []
     sim_rh = analyze_trace(run.trace(), setup)
     t = np.asarray(run.t_s, float)
@@ -78,7 +77,9 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     fronts = _experiments(exp, group, run, notes)
     exp_rh, exp_front, x_ref = {}, None, None
     if fronts:
-        t_ref = (lambda x: float(front_time(x, setup.drive, K, n, setup.channel, setup.tubes, run.x0_m, run.t0_s)))
+        def t_ref(x):  # when the theory's front passes x [m]
+            return float(front_time(x, setup.drive, *run.K_n, setup.channel, setup.tubes, run.x0_m, run.t0_s))
+
         exp_front, x_ref = mean_front(list(fronts.values()), t_ref)
         if not len(exp_front):
             notes.append(f"not every experiment reaches x_ref = {x_ref:.3f} mm: no mean front to compare")
