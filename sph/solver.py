@@ -4,7 +4,8 @@ One step, as :meth:`Solver.step` reads:
 
     kick–drift (Verlet) → [sort by cell, neighbour lists: when stale] → density (summation)
     → EOS (Tait) → wall BC (Adami)
-    → viscosity model → scene boundary hooks → forces → kick → next Δt (Eq. 2.69 + CFL).
+    → viscosity model → scene boundary hooks → forces → scene post-force hooks → kick
+    → next Δt (Eq. 2.69 + CFL).
 
 Density by summation (thesis Eq. 3.2), over fluid and wall particles:
 
@@ -146,6 +147,7 @@ class Solver:
         self.integrator = VelocityVerlet(self.f, config.region_lower, config.region_upper,
                                          config.lower, config.upper, config.periodic)
         self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
+        self.post_force_hooks = []  # callables run after the forces (scene body forces on a region)
         self.t = 0.0
         self.steps = 0
         self.dt = 0.0
@@ -223,6 +225,8 @@ class Solver:
         for hook in self.hooks:
             hook(self)
         self.forces()
+        for hook in self.post_force_hooks:
+            hook(self)
 
     def _check(self, status) -> None:
         if status[5] > 0:

@@ -60,3 +60,71 @@ def laminar_term(m_j, nu_i, nu_j, rho_i, rho_j, r, r2, grad_w, v_ij, eta2):
     """One neighbour's viscous acceleration contribution [m/s²] (Lo & Shao / Morris), before
     the lattice correction (applied once per particle by the caller)."""
     return m_j * 2.0 * (nu_i + nu_j) * r.dot(grad_w) / ((rho_i + rho_j) * (r2 + eta2)) * v_ij
+
+
+def gradient_correction(spacing: float, h: float, dim: int) -> float:
+    """Exact over SPH velocity gradient of a linear field on the cubic lattice (volume m/ρ0
+    per particle): the inverse of −(1/d) Σ_j V_j (dW/dr)/r · r_ij²."""
+    reach = int(math.ceil(2.0 * h / spacing))
+    pts = np.array(list(itertools.product(range(-reach, reach + 1), repeat=dim)), float)
+    r_vec = pts[np.any(pts != 0, axis=1)] * spacing
+    r = np.linalg.norm(r_vec, axis=1)
+    volume = 1.0 / lattice_sum(spacing, h, dim)
+    return -dim / float(np.sum(volume * wendland_grad_factor(r, h, dim) * r**2))
+
+
+@ti.data_oriented
+class PowerLaw:
+    """Shear-thinning (n < 1) or thickening power law τ = K γ̇ⁿ: μ_i = K γ̇_i^(n−1), with the
+    shear rate clipped to [γ̇_min, γ̇_max] (so μ to [K γ̇_max^(n−1), K γ̇_min^(n−1)] for n < 1;
+    the upper bound caps the viscous time-step limit Δt ≤ h²/(36 ν_max)).
+
+    Per-particle shear rate from the SPH velocity gradient (wall particles contribute with
+    their no-slip ghost velocity, sph.walls), scaled by the lattice correction
+    :func:`gradient_correction` so that a linear field is exact on the particle lattice:
+
+        (∇v)_i = C Σ_j (m_j/ρ_j) (v_j − v_i) ⊗ ∇_i W_ij,   D = (∇v + ∇vᵀ)/2,   γ̇_i = sqrt(2 D:D).
+
+    The centre of a channel flow has γ̇ → 0: there the clip makes the fluid Newtonian with
+    μ_max, which changes the flow rate little if γ̇_min ≪ the wall shear rate. Near a free
+    surface the truncated kernel underestimates γ̇ (so μ is too high there, again clipped).
+    ``update`` has the same role as :meth:`Newtonian.update` (run after the wall BC).
+    """
+
+    def __init__(self, fields, grid, kernel, K: float, n: float, shear_rate_min: float,
+                 shear_rate_max: float, spacing: float):
+        if not (K > 0 and n > 0 and 0 < shear_rate_min < shear_rate_max):
+            raise ValueError("power law needs K > 0, n > 0 and 0 < shear_rate_min < shear_rate_max")
+        self.f = fields
+        self.grid = grid
+        self.kernel = kernel
+        self.K, self.n = float(K), float(n)
+        self.rate_min, self.rate_max = float(shear_rate_min), float(shear_rate_max)
+        self.correction = gradient_correction(spacing, kernel.h, fields.dim)
+        self.shear_rate = ti.field(float, fields.n)
+        self.mat = ti.types.matrix(fields.dim, fields.dim, float)
+
+    def viscosity(self, shear_rate):
+        """μ(γ̇) [Pa·s] with the clip (numpy)."""
+        g = np.clip(np.asarray(shear_rate, float), self.rate_min, self.rate_max)
+        return self.K * g ** (self.n - 1.0)
+
+    @ti.func
+    def _grad_task(self, i, j, r, r2, acc: ti.template()):
+        kj = self.f.kind[j]
+        vj = self.f.v[j] if kj == ParticleType.FLUID else self.f.v_wall[j]
+        gf = self.kernel.grad_factor(ti.sqrt(r2))
+        acc += (self.f.mass[j] / self.f.rho[j]) * (vj - self.f.v[i]).outer_product(gf * r)
+
+    @ti.kernel
+    def update(self):
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                acc = self.mat(0.0)
+                self.grid.for_each_neighbour(i, self._grad_task, acc)
+                g = self.correction * acc
+                d = 0.5 * (g + g.transpose())
+                rate = ti.sqrt(2.0 * (d * d).sum())
+                self.shear_rate[i] = rate
+                rate = ti.min(ti.max(rate, self.rate_min), self.rate_max)
+                self.f.nu[i] = self.K * ti.pow(rate, self.n - 1.0) / self.f.rho[i]
