@@ -17,8 +17,8 @@ def test_series_solution_limits():
 
 
 def test_profile_follows_the_series():
-    # d/ds = 16: the profile is within 3 % (relative L2) of the series from t = 0.05 s on;
-    # the benchmark resolution (pipelines/sph_poiseuille.py) does better
+    # d/ds = 16: within 2 % (relative L2) of the series from t = 0.05 s on (measured 1.5 %,
+    # 1.0 %, 1.1 % at 0.05, 0.15, 0.4 s); d/ds = 40 gives 0.14 % (pipelines/sph_poiseuille.py)
     case = parse_case(example_case("poiseuille2d.toml", spacing=6.25e-5, end_time=0.4))
     sim = Simulation(case)
     solver = sim.solver
@@ -35,4 +35,4 @@ def test_profile_follows_the_series():
         errors[t_check] = np.sqrt(np.sum((u - exact) ** 2) / np.sum(exact**2))
         # no slip and no leak: the walls hold every fluid particle inside the gap
         assert np.all((a["x"][fluid, 1] > 0) & (a["x"][fluid, 1] < p.gap))
-    assert max(errors.values()) < 0.03, errors
+    assert max(errors.values()) < 0.02, errors
