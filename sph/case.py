@@ -113,6 +113,10 @@ def parse_case(data: dict, source: str = "case", text: str = "") -> Case:
         raise CaseError(f"{source}: missing key 'scene' (one of: {', '.join(SCENES)})")
     if scene not in SCENES:
         raise CaseError(f"{source}: unknown scene {scene!r} (one of: {', '.join(SCENES)})")
+    if scene == "channel":  # three fidelities, unit strings: its own keys (sph.channel_case)
+        from .channel_case import parse_channel_case
+
+        return parse_channel_case(data, source, text)
     unknown = sorted(set(data) - _TOP - {scene})
     if unknown:
         raise CaseError(f"{source}: unknown key {unknown[0]!r}")

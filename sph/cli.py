@@ -24,8 +24,11 @@ def _parser() -> argparse.ArgumentParser:
     render = sub.add_parser("render", help="render a channel run's front trace as a microscope video")
     render.add_argument("run", help="run file (HDF5) with a front trace")
     render.add_argument("-o", "--output", required=True, help="output video (.avi)")
-    render.add_argument("--fps", type=float, default=500.0)
-    render.add_argument("--px-per-mm", type=float, default=200.0)
+    render.add_argument("--fps", default="500", help="frame rate, e.g. 500 or 500fps (default 500)")
+    render.add_argument("--scale", default="200px/mm", help="image scale, e.g. 200px/mm (default)")
+    render.add_argument("--size", default="800x600", help="frame WIDTHxHEIGHT in px (default 800x600)")
+    render.add_argument("--inlet-offset", default="0mm",
+                        help="distance from the channel inlet to the frame's inlet-side edge (default 0mm)")
     render.add_argument("--quiet", action="store_true")
     return parser
 
@@ -85,6 +88,13 @@ def run(args) -> int:
     from .case import load_case
 
     case = load_case(args.case)
+    if case.scene == "channel":  # lumped | sph2d | sph3d (sph.models)
+        from .models import run_channel
+
+        summary = run_channel(case, args.output, arch=args.arch, quiet=args.quiet)
+        log.info("wrote %s (%s, %d steps, %.1f s)", args.output, summary["model"], summary["steps"],
+                 summary["wall_time_s"])
+        return 0
     init_taichi(args.arch, case.solver.precision, quiet=args.quiet)
     from .output import RunWriter
     from .simulation import Simulation
@@ -105,7 +115,22 @@ def run(args) -> int:
 def render(args) -> int:
     from .render import render_run
 
-    r = render_run(args.run, args.output, px_per_m=args.px_per_mm * 1e3, fps=args.fps)
+    from frontrheo.errors import FrontrheoError
+    from frontrheo.units import parse_quantity
+
+    try:
+        fps = parse_quantity(args.fps, "frame_rate")
+        scale = parse_quantity(args.scale, "scale")
+        offset = parse_quantity(args.inlet_offset, "length")
+    except FrontrheoError as exc:
+        raise ValueError(str(exc)) from None
+    try:
+        size = tuple(int(v) for v in args.size.lower().split("x"))
+        if len(size) != 2 or min(size) < 16:
+            raise ValueError
+    except ValueError:
+        raise ValueError(f"--size {args.size!r} must be WIDTHxHEIGHT in px, e.g. 800x600") from None
+    r = render_run(args.run, args.output, px_per_m=scale, fps=fps, size=size, inlet_offset=offset)
     log.info("wrote %s (%g fps, %g px/mm)", r.path, r.fps, r.px_per_m * 1e-3)
     return 0
 

@@ -1,0 +1,329 @@
+"""Case files of the microchannel filling scene (``scene = "channel"``), three fidelities.
+
+    scene = "channel"
+    model = "sph2d"              # lumped | sph2d | sph3d
+    spacing = "15um"             # particle spacing ds (sph2d, sph3d)
+    end_position = "4mm"         # stop when the front reaches this, or/and
+    end_time = "80ms"            # stop at this time (at least one of the two)
+
+    [channel]
+    height = "300um"             # b
+    width = "1mm"                # w
+    length = "5mm"               # channel length (≥ end_position)
+    pressure = "300Pa"           # ΔP: the experiment's inlet gauge pressure
+    tube = ["2cm:250um"]         # inlet tube segments LENGTH:RADIUS ([] for none)
+
+    [fluid]
+    model = "newtonian"          # or "power-law"
+    viscosity = "1mPa*s"         # Newtonian η   | power law: K = 0.1 (Pa·sⁿ, a number), n = 0.6
+    density = 998.0              # ρ0 [kg/m³] (a number, or e.g. "998kg/m^3")
+    surface_tension = "72.8mN/m" # γ and θ: the capillary pressure p_c = 2γ cos θ (1/b + 1/w)
+    contact_angle = "30deg"      # (both or neither; optional)
+
+    [output]                     # optional
+    trace_interval = "0s"        # between front samples in /trace (0: every step)
+    snapshot_interval = "10ms"   # between particle snapshots (sph2d, sph3d)
+
+    [solver]                     # optional (sph2d, sph3d)
+    precision = "f64"            # f64 | f32
+    cfl = 0.25                   # acoustic Courant number
+    h_ratio = 1.8                # h/ds
+    sound_speed = "3m/s"         # c0; default max(10 v_max, sqrt(100 p_max/ρ0)) from the lumped curve
+    shear_rate_min = "5/s"       # power law: μ = K γ̇ⁿ⁻¹ with γ̇ clipped to [min, max];
+    shear_rate_max = "1e5/s"     #   defaults 0.05× and 100× the lumped γ̇_a range
+
+Lengths, pressures, times, γ, θ and η take unit strings (frontrheo.units; bare numbers are
+refused for them, as in frontrheo's setup files). Unknown and missing keys, wrong units and
+impossible geometry raise :class:`~sph.case.CaseError` with the file and the key.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from frontrheo.errors import FrontrheoError
+from frontrheo.theory import Channel, Tube
+from frontrheo.units import parse_quantity, ureg
+
+from .case import CaseError
+
+MODELS = ("lumped", "sph2d", "sph3d")
+GENERATORS = {"lumped": "lumped", "sph2d": "sph-2d", "sph3d": "sph-3d"}
+
+
+@dataclass(frozen=True)
+class ChannelGeometry:
+    height: float
+    width: float
+    length: float
+    pressure: float
+    tubes: tuple[Tube, ...] = ()
+
+    @property
+    def channel(self) -> Channel:
+        return Channel(self.height, self.width)
+
+
+@dataclass(frozen=True)
+class ChannelFluid:
+    """Newtonian (K = η, n = 1) or power law τ = K γ̇ⁿ; SI."""
+
+    model: str
+    K: float
+    n: float
+    density: float
+    surface_tension: float | None = None
+    contact_angle: float | None = None  # rad
+
+    def contract(self) -> dict:
+        """The run.h5 ``fluid`` object (frontrheo.runfile)."""
+        d = ({"model": "newtonian", "viscosity_Pa_s": self.K} if self.model == "newtonian"
+             else {"model": "power-law", "K_Pa_sn": self.K, "n": self.n})
+        d["density_kg_m3"] = self.density
+        if self.surface_tension is not None:
+            d["surface_tension_N_m"] = self.surface_tension
+            d["contact_angle_deg"] = math.degrees(self.contact_angle)
+        return d
+
+
+@dataclass(frozen=True)
+class ChannelSolver:
+    precision: str = "f64"
+    cfl: float = 0.25
+    h_ratio: float = 1.8
+    sound_speed: float | None = None
+    shear_rate_min: float | None = None
+    shear_rate_max: float | None = None
+
+
+@dataclass(frozen=True)
+class ChannelOutput:
+    trace_interval: float = 0.0
+    snapshot_interval: float | None = None
+
+
+@dataclass(frozen=True)
+class ChannelCase:
+    model: str
+    spacing: float | None
+    end_time: float | None
+    end_position: float | None
+    geometry: ChannelGeometry
+    fluid: ChannelFluid
+    output: ChannelOutput
+    solver: ChannelSolver
+    text: str = ""
+    scene: str = "channel"
+
+    @property
+    def generator(self) -> str:
+        return GENERATORS[self.model]
+
+    @property
+    def dimension(self) -> int:
+        return 3 if self.model == "sph3d" else 2
+
+    def attributes(self) -> dict:
+        """Every case parameter as flat run.h5 attributes (SI, units in the names)."""
+        g, f, s, o = self.geometry, self.fluid, self.solver, self.output
+        nan = math.nan
+        return {
+            "scene": "channel", "model": self.model,
+            "case_spacing_m": self.spacing or nan, "case_end_time_s": self.end_time or nan,
+            "case_end_position_m": self.end_position or nan,
+            "case_height_m": g.height, "case_width_m": g.width, "case_length_m": g.length,
+            "case_pressure_Pa": g.pressure,
+            "case_tube_length_m": [t.length for t in g.tubes] or [nan],
+            "case_tube_radius_m": [t.radius for t in g.tubes] or [nan],
+            "case_fluid_model": f.model, "case_fluid_K_Pa_sn": f.K, "case_fluid_n": f.n,
+            "case_fluid_density_kg_m3": f.density,
+            "case_fluid_surface_tension_N_m": nan if f.surface_tension is None else f.surface_tension,
+            "case_fluid_contact_angle_deg": nan if f.contact_angle is None else math.degrees(f.contact_angle),
+            "case_trace_interval_s": o.trace_interval,
+            "case_snapshot_interval_s": nan if o.snapshot_interval is None else o.snapshot_interval,
+            **{f"case_solver_{k}": (nan if v is None else v) for k, v in asdict(s).items()},
+        }
+
+
+_TOP = {"scene", "model", "spacing", "end_time", "end_position", "channel", "fluid", "output", "solver"}
+
+
+def _q(table: dict, key: str, kind: str, where: str, required: bool = True):
+    if key not in table:
+        if required:
+            raise CaseError(f"{where}: missing key {key!r}")
+        return None
+    try:
+        return parse_quantity(table[key], kind)
+    except (FrontrheoError, ValueError) as exc:
+        raise CaseError(f"{where}: {key!r}: {exc}") from None
+
+
+def _dimensioned(table: dict, key: str, dim: str, unit: str, where: str, required: bool = False):
+    """A number (in ``unit``) or a unit string of dimension ``dim``."""
+    if key not in table:
+        if required:
+            raise CaseError(f"{where}: missing key {key!r}")
+        return None
+    v = table[key]
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return float(v)
+    try:
+        q = ureg.Quantity(str(v))
+        if not q.check(dim):
+            raise ValueError(f"expected a unit of {dim}")
+        return float(q.to(unit).magnitude)
+    except Exception as exc:  # pint raises many types
+        raise CaseError(f"{where}: {key!r} = {v!r}: {exc}") from None
+
+
+def _number(table: dict, key: str, where: str, required: bool = True):
+    if key not in table:
+        if required:
+            raise CaseError(f"{where}: missing key {key!r}")
+        return None
+    v = table[key]
+    if not isinstance(v, (int, float)) or isinstance(v, bool):
+        raise CaseError(f"{where}: {key!r} must be a number, got {v!r}")
+    return float(v)
+
+
+def _table(data: dict, key: str, allowed: set, source: str, required: bool = True) -> dict:
+    if key not in data:
+        if required:
+            raise CaseError(f"{source}: missing table [{key}]")
+        return {}
+    t = data[key]
+    if not isinstance(t, dict):
+        raise CaseError(f"{source}: [{key}] must be a table")
+    unknown = sorted(set(t) - allowed)
+    if unknown:
+        raise CaseError(f"{source}: [{key}]: unknown key {unknown[0]!r} (expected one of: {', '.join(sorted(allowed))})")
+    return t
+
+
+def parse_channel_case(data: dict, source: str = "case", text: str = "") -> ChannelCase:
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        raise CaseError(f"{source}: unknown key {unknown[0]!r}")
+    model = data.get("model")
+    if model is None:
+        raise CaseError(f"{source}: missing key 'model' (one of: {', '.join(MODELS)})")
+    if model not in MODELS:
+        raise CaseError(f"{source}: unknown model {model!r} (one of: {', '.join(MODELS)})")
+    spacing = _q(data, "spacing", "length", source, required=model != "lumped")
+    end_time = _q(data, "end_time", "time", source, required=False)
+    end_position = _q(data, "end_position", "length", source, required=False)
+    if end_time is None and end_position is None:
+        raise CaseError(f"{source}: missing key 'end_time' or 'end_position' (give at least one)")
+
+    where = f"{source}: [channel]"
+    ch = _table(data, "channel", {"height", "width", "length", "pressure", "tube"}, source)
+    tube_spec = ch.get("tube", [])
+    if isinstance(tube_spec, str):
+        tube_spec = [tube_spec]
+    tubes = []
+    for spec in tube_spec:
+        parts = str(spec).split(":")
+        if len(parts) != 2:
+            raise CaseError(f"{where}: tube {spec!r} must be LENGTH:RADIUS, e.g. \"2cm:250um\"")
+        try:
+            tubes.append(Tube(parse_quantity(parts[0], "length"), parse_quantity(parts[1], "length")))
+        except (FrontrheoError, ValueError) as exc:
+            raise CaseError(f"{where}: tube {spec!r}: {exc}") from None
+    geometry = ChannelGeometry(_q(ch, "height", "length", where), _q(ch, "width", "length", where),
+                               _q(ch, "length", "length", where), _q(ch, "pressure", "pressure", where),
+                               tuple(tubes))
+    for name in ("height", "width", "length"):
+        if not getattr(geometry, name) > 0:
+            raise CaseError(f"{where}: {name} must be positive")
+    if geometry.height > geometry.width:
+        raise CaseError(f"{where}: height {geometry.height:g} m exceeds width {geometry.width:g} m "
+                        "(the channel lies flat: b ≤ w)")
+
+    where = f"{source}: [fluid]"
+    fl = _table(data, "fluid", {"model", "viscosity", "K", "n", "density", "surface_tension",
+                                "contact_angle"}, source)
+    fmodel = fl.get("model", "newtonian")
+    if fmodel == "newtonian":
+        if "K" in fl or "n" in fl:
+            raise CaseError(f"{where}: a Newtonian fluid takes 'viscosity', not K and n")
+        K, n = _q(fl, "viscosity", "viscosity", where), 1.0
+    elif fmodel == "power-law":
+        if "viscosity" in fl:
+            raise CaseError(f"{where}: a power-law fluid takes K and n, not 'viscosity'")
+        K, n = _number(fl, "K", where), _number(fl, "n", where)
+    else:
+        raise CaseError(f"{where}: model must be 'newtonian' or 'power-law', got {fmodel!r}")
+    if not (K > 0 and 0.1 <= n <= 2.0):
+        raise CaseError(f"{where}: need viscosity/K > 0 and 0.1 ≤ n ≤ 2")
+    density = _dimensioned(fl, "density", "[mass]/[length]**3", "kg/m**3", where, required=True)
+    if not density > 0:
+        raise CaseError(f"{where}: density must be positive")
+    gamma = _q(fl, "surface_tension", "surface_tension", where, required=False)
+    theta = _q(fl, "contact_angle", "angle", where, required=False)
+    if (gamma is None) != (theta is None):
+        raise CaseError(f"{where}: give surface_tension and contact_angle together, or neither")
+    if gamma is not None and (gamma < 0 or not 0 <= theta <= math.pi):
+        raise CaseError(f"{where}: surface_tension must be ≥ 0 and contact_angle in [0, 180] deg")
+    fluid = ChannelFluid(fmodel, K, n, density, gamma, theta)
+
+    where = f"{source}: [output]"
+    out = _table(data, "output", {"trace_interval", "snapshot_interval"}, source, required=False)
+    output = ChannelOutput(_q(out, "trace_interval", "time", where, required=False) or 0.0,
+                           _q(out, "snapshot_interval", "time", where, required=False))
+    if output.trace_interval < 0 or (output.snapshot_interval is not None and not output.snapshot_interval > 0):
+        raise CaseError(f"{where}: trace_interval must be ≥ 0 and snapshot_interval > 0")
+
+    where = f"{source}: [solver]"
+    so = _table(data, "solver", {"precision", "cfl", "h_ratio", "sound_speed", "shear_rate_min",
+                                 "shear_rate_max"}, source, required=False)
+    solver = ChannelSolver(
+        precision=so.get("precision", "f64"), cfl=_number(so, "cfl", where, False) or 0.25,
+        h_ratio=_number(so, "h_ratio", where, False) or 1.8,
+        sound_speed=_dimensioned(so, "sound_speed", "[length]/[time]", "m/s", where),
+        shear_rate_min=_dimensioned(so, "shear_rate_min", "1/[time]", "1/s", where),
+        shear_rate_max=_dimensioned(so, "shear_rate_max", "1/[time]", "1/s", where))
+    if solver.precision not in ("f64", "f32"):
+        raise CaseError(f"{where}: precision must be 'f64' or 'f32'")
+    if not (0 < solver.cfl <= 1 and 1.0 < solver.h_ratio <= 2.5):
+        raise CaseError(f"{where}: cfl must be in (0, 1], h_ratio in (1, 2.5]")
+    if solver.sound_speed is not None and not solver.sound_speed > 0:
+        raise CaseError(f"{where}: sound_speed must be positive")
+
+    case = ChannelCase(model, spacing, end_time, end_position, geometry, fluid, output, solver, text)
+    _check_feasible(case, source)
+    return case
+
+
+def _check_feasible(case: ChannelCase, source: str) -> None:
+    g = case.geometry
+    if case.end_position is not None and case.end_position > g.length:
+        raise CaseError(f"{source}: end_position {case.end_position * 1e3:g} mm lies beyond the channel "
+                        f"length {g.length * 1e3:g} mm")
+    if case.end_time is not None and not case.end_time > 0:
+        raise CaseError(f"{source}: end_time must be positive")
+    if case.end_position is not None and not case.end_position > 0:
+        raise CaseError(f"{source}: end_position must be positive")
+    from frontrheo.theory import capillary_pressure
+
+    drive = g.pressure
+    if case.fluid.surface_tension is not None:
+        drive += capillary_pressure(case.fluid.surface_tension, case.fluid.contact_angle, g.channel)
+    if not drive > 0:
+        raise CaseError(f"{source}: ΔP + p_c = {drive:.4g} Pa ≤ 0: the liquid would not enter the channel")
+    if case.model == "lumped":
+        return
+    ds = case.spacing
+    cells = {"height": g.height / ds}
+    if case.model == "sph3d":
+        cells["width"] = g.width / ds
+    for name, count in cells.items():
+        if count < 4 - 1e-9:
+            raise CaseError(f"{source}: spacing {ds * 1e6:g} µm leaves {count:.3g} particles across the channel "
+                            f"{name} (need ≥ 4)")
+        if abs(count - round(count)) > 1e-6:
+            raise CaseError(f"{source}: the channel {name} ({getattr(g, name) * 1e6:g} µm) is not a whole number "
+                            f"of spacings ({ds * 1e6:g} µm)")
+    if g.length / ds < 20:
+        raise CaseError(f"{source}: the channel is only {g.length / ds:.3g} spacings long (need ≥ 20)")

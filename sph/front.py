@@ -1,0 +1,59 @@
+"""The front's leading edge, every step (thesis §5.2.1: the furthest fluid particle along
+the channel), made robust against droplets that detach ahead of the liquid.
+
+Fluid particles are binned along x in slabs of two spacings from the inlet (x = 0) on.
+The liquid connected to the bulk ends at the first empty slab; the front is the largest x
+of the fluid particles before it plus half a spacing (a particle's volume reaches ds/2
+beyond its centre, so a full channel of length L reads L). Particles beyond the empty slab
+are counted as detached and ignored. At t = 0 the buffer ends at x = 0 and the front reads 0.
+"""
+
+import math
+
+import taichi as ti
+
+from .particles import ParticleType
+
+SLAB_SPACINGS = 2.0
+
+
+@ti.data_oriented
+class LeadingEdge:
+    def __init__(self, fields, spacing: float, x_max: float):
+        self.f = fields
+        self.spacing = float(spacing)
+        self.slab = SLAB_SPACINGS * self.spacing
+        self.n_slabs = int(math.ceil(x_max / self.slab)) + 2
+        self.count = ti.field(ti.i32, self.n_slabs)
+        self.out = ti.field(float, 3)  # 0 cut x, 1 max x before the cut, 2 detached count
+
+    @ti.kernel
+    def _compute(self):
+        for k in range(self.n_slabs):
+            self.count[k] = 0
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                x = self.f.x[i][0]
+                if x >= 0.0:
+                    k = ti.min(ti.cast(ti.floor(x / self.slab), ti.i32), self.n_slabs - 1)
+                    ti.atomic_add(self.count[k], 1)
+        self.out[0] = self.n_slabs * self.slab
+        self.out[1] = -1e300
+        self.out[2] = 0.0
+        ti.loop_config(serialize=True)
+        for k in range(self.n_slabs):
+            if self.count[k] == 0 and self.out[0] >= self.n_slabs * self.slab:
+                self.out[0] = k * self.slab
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                x = self.f.x[i][0]
+                if x < self.out[0]:
+                    ti.atomic_max(self.out[1], x)
+                else:
+                    self.out[2] += 1.0
+
+    def compute(self) -> tuple[float, int]:
+        """(leading edge x [m], detached particle count)."""
+        self._compute()
+        out = self.out.to_numpy()
+        return float(out[1]) + 0.5 * self.spacing, int(out[2])

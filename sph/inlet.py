@@ -1,0 +1,107 @@
+"""Pressure inlet of the channel scene: a buffer of fluid upstream of the channel inlet
+(x < 0) driven by a body force that integrates to the inlet pressure.
+
+The buffer has the channel's cross-section and free-slip walls (no viscous drop in it);
+its back face (x = x_back < 0) is a free surface at zero gauge pressure. Every step,
+
+    p_in = ΔP + p_c − ΔP_tube(U),     U = Σ_buffer m v_x / Σ_buffer m,
+
+with ΔP_tube the tube's lumped drop (frontrheo.theory.pressure_drops, Q = w b U) and p_c
+the capillary pressure of the meniscus, which the scene does not resolve (no surface
+tension or wetting is simulated). Each buffer particle gets the acceleration
+
+    a_in = p_in A / M_buf     (A = b in 2D, per unit depth; b w in 3D; M_buf = Σ_buffer m),
+
+so the total body force on the buffer is p_in A: in quasi-steady flow the buffer's momentum
+balance gives p(x = 0) = p_in − (M_buf/A) dU/dt. The walls exert no axial force on it (free
+slip, pressure normal to the walls), so nothing else enters. This replaces the thesis'
+reservoir with a height-dependent body force (Eq. 5.2, f_h), which hid the imposed pressure:
+here ΔP in the case file is the experiment's ΔP.
+
+The buffer holds all the liquid the run will push into the channel (its length is the
+filled length plus a margin), so it never runs dry and no particle is created. The
+pressure at x = 0 is probed as the mean SPH pressure of the fluid particles within one
+spacing of the inlet plane, and reported next to p_in in the diagnostics.
+"""
+
+import math
+
+import numpy as np
+import taichi as ti
+
+from .particles import ParticleType
+
+# measure slots: 0 Σm (buffer), 1 Σ m v_x (buffer), 2 min x (fluid), 3 Σ p (probe),
+# 4 n (probe), 5 n fluid outside the channel walls' cross-section
+_SLOTS = 6
+
+
+@ti.data_oriented
+class PressureInlet:
+    """Body-force pressure inlet on the fluid at x < 0 of ``fields``.
+
+    drive : ΔP + p_c [Pa];  tube_drop(U) : the tube's lumped pressure drop [Pa] at column
+    velocity U [m/s];  area : A [m, or m² in 3D];  spacing : ds [m] (probe half-width)
+    """
+
+    def __init__(self, fields, drive: float, tube_drop, area: float, spacing: float):
+        self.f = fields
+        self.drive = float(drive)
+        self.tube_drop = tube_drop
+        self.area = float(area)
+        self.spacing = float(spacing)
+        self.out = ti.field(float, _SLOTS)
+        self.a_in = 0.0
+        self.p_in = self.drive
+        self.u = 0.0
+        self.mass = 0.0
+        self.x_back = 0.0
+        self.p_probe = math.nan
+
+    @ti.kernel
+    def _measure(self):
+        for k in range(_SLOTS):
+            self.out[k] = 0.0
+        self.out[2] = 1e300
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                x = self.f.x[i][0]
+                if x < 0.0:
+                    m = self.f.mass[i]
+                    self.out[0] += m
+                    self.out[1] += m * self.f.v[i][0]
+                ti.atomic_min(self.out[2], x)
+                if ti.abs(x) < self.spacing:
+                    self.out[3] += self.f.p[i]
+                    self.out[4] += 1.0
+
+    @ti.kernel
+    def _push(self, a_in: float):
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID and self.f.x[i][0] < 0.0:
+                self.f.a[i][0] += a_in
+
+    @ti.kernel
+    def free_slip(self):
+        """Free slip on the buffer walls: the Adami ghost velocity −v̄ (no slip, sph.walls,
+        fixed walls) gets its axial component flipped to +v̄_x."""
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.WALL and self.f.x[i][0] < 0.0:
+                self.f.v_wall[i][0] = -self.f.v_wall[i][0]
+
+    def measure(self) -> None:
+        self._measure()
+        out = self.out.to_numpy()
+        self.mass = float(out[0])
+        self.u = float(out[1] / out[0]) if out[0] > 0 else 0.0
+        self.x_back = float(out[2])
+        self.p_probe = float(out[3] / out[4]) if out[4] > 0 else math.nan
+        self.p_in = self.drive - self.tube_drop(self.u)
+
+    def push(self) -> None:
+        """Measure, then add a_in to the buffer particles (after the solver's forces)."""
+        self.measure()
+        if self.mass <= 0:
+            raise RuntimeError("the inlet buffer ran dry")
+        self.a_in = self.p_in * self.area / self.mass
+        self._push(self.a_in)

@@ -1,0 +1,192 @@
+"""The channel case at its three fidelities (``model = "lumped" | "sph2d" | "sph3d"``), each
+writing a run.h5 that frontrheo reads unchanged (frontrheo.runfile contract).
+
+* ``lumped``: the closed-form front of frontrheo.runfile.lumped_run (PHYSICS.md, with the
+  channel's f(α), tube and capillary pressure), sampled at 2001 times to the end;
+* ``sph2d``/``sph3d``: the SPH channel scene (sph.scenes.channel) with the same file layout
+  as ``sph run`` (sph.output: /diagnostics, /snapshots, every parameter as an attribute) plus
+  the contract (/trace every step, height_m, ..., generator "sph-2d" or "sph-3d").
+
+Every case key is a root attribute (``case_*``, SI); ``case_toml`` holds the file as written.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .channel_case import ChannelCase
+
+log = logging.getLogger(__name__)
+
+LUMPED_SAMPLES = 2001
+#: diagnostic rows over a run (when the case gives no interval)
+DIAGNOSTIC_ROWS = 400
+SNAPSHOTS = 20
+#: a run with only end_position stops at this multiple of the lumped time to get there
+TIME_CAP = 3.0
+
+
+def run_channel(case: ChannelCase, output, arch: str = "cpu", quiet: bool = True,
+                init: bool = True) -> dict:
+    """Run ``case`` and write ``output`` (atomically); return a summary dict (model, steps,
+    wall time, particle counts, final front)."""
+    if case.model == "lumped":
+        return _run_lumped(case, output)
+    if init:
+        from .cli import init_taichi
+
+        init_taichi(arch, case.solver.precision, quiet=quiet)
+    sim = ChannelSimulation(case)
+    progress = None
+    if not quiet:
+        from .cli import _Progress
+
+        progress = _Progress(sim.scene.t_end)
+    try:
+        return sim.run(output, progress)
+    finally:
+        if progress is not None:
+            progress.close()
+
+
+def _run_lumped(case: ChannelCase, output) -> dict:
+    from dataclasses import replace
+
+    from frontrheo.runfile import lumped_run, write_run
+    from frontrheo.theory import capillary_pressure, front_time
+
+    g, fl = case.geometry, case.fluid
+    t0 = time.perf_counter()
+    drive = g.pressure + (0.0 if fl.surface_tension is None else
+                          capillary_pressure(fl.surface_tension, fl.contact_angle, g.channel))
+    x_end = min(case.end_position or g.length, g.length)
+    t_end = float(front_time(x_end, drive, fl.K, fl.n, g.channel, g.tubes))
+    if case.end_time is not None:
+        t_end = min(t_end, case.end_time)
+    t = np.linspace(0.0, t_end, LUMPED_SAMPLES)
+    run = lumped_run(t, g.height, g.width, g.pressure, g.tubes, fl.contract())
+    wall = time.perf_counter() - t0
+    extra = dict(run.extra)
+    extra.update(case.attributes())
+    extra.update(case_toml=case.text, sph_version=__version__, wall_time_s=wall, drive_Pa=drive,
+                 aspect_factor=g.channel.f)
+    run = replace(run, extra=extra)
+    write_run(output, run)
+    return {"model": "lumped", "wall_time_s": wall, "steps": 0, "n_fluid": 0, "n_wall": 0,
+            "front_m": float(run.x_m[-1]), "t_end_s": t_end}
+
+
+class ChannelSimulation:
+    """The SPH channel scene with its solver, stepped to the case's end."""
+
+    def __init__(self, case: ChannelCase):
+        from .diagnostics import Diagnostics
+        from .particles import ParticleType
+        from .scenes.channel import Channel
+        from .solver import Solver, SolverConfig
+
+        self.case = case
+        self.scene = scene = Channel(case)
+        self.particles = scene.particles()
+        domain = scene.domain()
+        c0 = scene.sound_speed()
+        K, n = case.fluid.K, case.fluid.n
+        mu_ref = K * (6.0 * max(scene.u_end, 1e-12) / case.geometry.height) ** (n - 1.0)
+        self.config = SolverConfig(
+            dim=case.dimension, spacing=case.spacing, rho0=case.fluid.density, mu=mu_ref, c0=c0,
+            gravity=(0.0,) * case.dimension, lower=domain.lower, upper=domain.upper,
+            periodic=domain.periodic, region_lower=domain.region_lower, region_upper=domain.region_upper,
+            free_surface=True, h_ratio=case.solver.h_ratio, cfl=case.solver.cfl)
+        self.solver = Solver(self.particles, self.config)
+        scene.attach(self.solver)
+        self.diagnostics = Diagnostics(self.solver)
+        self.parameters = dict(case.attributes())
+        self.parameters.update({
+            "dimension": case.dimension, "spacing_m": case.spacing, "smoothing_length_m": self.config.h,
+            "sound_speed_m_per_s": c0, "n_fluid": self.particles.count(ParticleType.FLUID),
+            "n_wall": self.particles.count(ParticleType.WALL), "precision": case.solver.precision,
+            "drive_Pa": scene.drive, "aspect_factor": 1.0 if scene.slice else case.geometry.channel.f,
+            "buffer_length_m": scene.buffer, "channel_length_m": scene.length,
+            "initial_velocity_m_per_s": scene.u0, "lumped_peak_velocity_m_per_s": scene.u_peak,
+            "lumped_end_time_s": scene.t_end, "lumped_end_position_m": scene.x_end,
+            "inlet_pressure_max_Pa": scene.p_max, "reference_viscosity_Pa_s": mu_ref,
+            "shear_rate_min_1_s": scene.shear_rate_range[0] if n != 1 else math.nan,
+            "shear_rate_max_1_s": scene.shear_rate_range[1] if n != 1 else math.nan,
+            "viscosity_max_Pa_s": K * scene.shear_rate_range[0] ** (n - 1.0) if n != 1 else K,
+            "viscosity_min_Pa_s": K * scene.shear_rate_range[1] ** (n - 1.0) if n != 1 else K,
+            "inlet": "body-force buffer (sph.inlet), p_in = ΔP + p_c − ΔP_tube(Q)",
+            "meniscus": "not resolved: p_c added to the inlet pressure",
+        })
+        log.info("channel %s: %d fluid + %d wall particles, ds = %.3g m, c0 = %.3g m/s, "
+                 "buffer %.3g mm, lumped end %.4g s", case.generator, self.parameters["n_fluid"],
+                 self.parameters["n_wall"], case.spacing, c0, scene.buffer * 1e3, scene.t_end)
+
+    def sample(self) -> dict:
+        s = self.solver
+        row = {"time_s": s.t, "step": float(s.steps), "dt_s": s.dt}
+        row.update(self.diagnostics.compute())
+        row.update(self.scene.diagnostics(s))
+        return row
+
+    def run(self, output, progress=None) -> dict:
+        from frontrheo.runfile import RunFile, write_contract
+
+        from .output import RunWriter
+
+        case, scene, solver = self.case, self.scene, self.solver
+        t_stop = case.end_time if case.end_time is not None else TIME_CAP * scene.t_end
+        x_stop = case.end_position if case.end_position is not None else math.inf
+        row_every = scene.t_end / DIAGNOSTIC_ROWS
+        snap_every = case.output.snapshot_interval or scene.t_end / SNAPSHOTS
+        trace_every = case.output.trace_interval
+        t_list, x_list = [], []
+        wall0 = time.perf_counter()
+        reason = "end_time"
+        with RunWriter(output, self.parameters, case.text, self.particles.kind, self.particles.mass) as w:
+            solver.initialise()
+            next_row = next_snap = next_trace = 0.0
+            while True:
+                t = solver.t
+                if t >= next_trace - 1e-15:
+                    t_list.append(t)
+                    x_list.append(scene.front)
+                    next_trace = t + trace_every
+                reached = scene.front >= x_stop
+                done = reached or t >= t_stop * (1 - 1e-12)
+                if t >= next_row or done:
+                    w.add_row(self.sample())
+                    next_row = t + row_every
+                if t >= next_snap or done:
+                    w.add_snapshot(t, solver.steps, solver.f.to_numpy("x", "v", "rho", "p"))
+                    next_snap = t + snap_every
+                if done:
+                    if reached:
+                        reason = "end_position"
+                    elif case.end_time is None:
+                        reason = f"time cap ({TIME_CAP:g} × the lumped time): the front stalled"
+                    break
+                dt = solver.step()
+                if progress is not None:
+                    progress(solver.t, dt, solver.steps)
+            if t_list[-1] != solver.t:
+                t_list.append(solver.t)
+                x_list.append(scene.front)
+            wall = time.perf_counter() - wall0
+            g = case.geometry
+            run = RunFile(np.array(t_list), np.array(x_list), g.height, g.width, g.pressure, g.tubes,
+                          case.fluid.contract(), case.generator, __version__)
+            write_contract(w.file, run)
+            w.file.attrs.update({"wall_time_s": wall, "steps": solver.steps, "end_reason": reason,
+                                 "detached_particles_max": scene.detached_max,
+                                 "neighbour_builds": solver.grid.builds})
+        summary = {"model": case.model, "wall_time_s": wall, "steps": solver.steps,
+                   "n_fluid": self.parameters["n_fluid"], "n_wall": self.parameters["n_wall"],
+                   "front_m": scene.front, "t_end_s": solver.t, "end_reason": reason}
+        log.info("channel %s: %d steps in %.1f s, front %.3f mm at t = %.4g s (%s)", case.generator,
+                 solver.steps, wall, scene.front * 1e3, solver.t, reason)
+        return summary

@@ -1,0 +1,184 @@
+"""Pressure-driven filling of a straight rectangular microchannel (thesis chapters 5–6).
+
+Liquid is pushed by the experiment's inlet pressure ΔP through a tube (lumped) into a
+channel of height b and width w, and its front advances into air (empty space). Axes: x
+along the channel (inlet at x = 0), y across the height, z across the width (3D only).
+
+* ``sph2d`` — a vertical slice (x, y): an infinitely wide channel, so its lumped
+  counterpart has f = 1 (sph.lumped ``slice_=True``);
+* ``sph3d`` — the full cross-section b × w, lumped counterpart with f(α).
+
+Upstream of x = 0 a buffer of fluid with the channel's cross-section and free-slip walls
+carries the pressure inlet of :mod:`sph.inlet` (p_in = ΔP + p_c − ΔP_tube(Q)); downstream the
+channel walls are no-slip (Adami). Walls are WALL_LAYERS of wall particles; a fluid particle
+outside the channel's cross-section stops the run (sph.integrator: "leaked through a wall").
+The meniscus is not resolved (no surface tension or wetting in the particles): the
+capillary pressure p_c = 2γ cos θ (1/b + 1/w) enters the inlet pressure instead, and the
+front is a free surface at zero gauge pressure. The front's leading edge is recorded every
+step (sph.front).
+
+Start: the buffer is filled at rest (no tube) or moving at the lumped velocity U(0) (with a
+tube: the column's quasi-steady state, so that p_in starts near its lumped value of zero
+instead of the full ΔP). The buffer's length is the length the run will fill plus a margin.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from frontrheo.theory import capillary_pressure
+
+from .. import lumped
+from ..front import LeadingEdge
+from ..inlet import PressureInlet
+from ..materials import Fluid
+from ..particles import ParticleSet
+from .base import WALL_LAYERS, Domain, Scene
+
+#: buffer length beyond the filled length, in kernel supports
+BUFFER_MARGIN_SUPPORTS = 8
+#: default clip of the power law's shear rate, relative to the lumped γ̇_a range of the run
+SHEAR_RATE_CLIP = (0.05, 100.0)
+
+
+def _ceil_to(value: float, step: float) -> float:
+    return math.ceil(value / step - 1e-9) * step
+
+
+class Channel(Scene):
+    name = "channel"
+    Params = None  # parsed by sph.channel_case (three fidelities, unit strings)
+    free_surface = True
+
+    def __init__(self, case):
+        fl, g = case.fluid, case.geometry
+        self.case = case
+        self.channel = g.channel
+        self.slice = case.dimension == 2
+        self.drive = g.pressure + (0.0 if fl.surface_tension is None else
+                                   capillary_pressure(fl.surface_tension, fl.contact_angle, self.channel))
+        self.K, self.n = fl.K, fl.n
+        ds = case.spacing
+        super().__init__(case, case.dimension, ds, Fluid(fl.density, fl.K), case.solver.h_ratio)
+        self.length = _ceil_to(g.length, ds)
+        # the length the run fills, hence the buffer
+        x_end = case.end_position
+        if case.end_time is not None:
+            x_t = float(self.lumped_front(case.end_time))
+            x_end = x_t if x_end is None else min(x_end, x_t)
+        self.x_end = min(x_end, self.length)
+        self.t_end = float(self.lumped_time(self.x_end))
+        if case.end_time is not None:
+            self.t_end = min(self.t_end, case.end_time)
+        self.buffer = _ceil_to(self.x_end * 1.02 + BUFFER_MARGIN_SUPPORTS * 2 * self.h, ds)
+        self.tail = _ceil_to(2 * self.h, ds)  # walls behind the buffer's back face
+        self.u0 = 0.0 if not g.tubes else float(lumped.velocity(0.0, self.drive, self.K, self.n,
+                                                                   self.channel, g.tubes, self.slice))
+        self.u_peak, _ = lumped.inertial_peak(self.drive, self.K, self.n, self.channel, g.tubes, self.slice,
+                                              fl.density, self.buffer, self.x_end)
+        self.u_end = float(lumped.velocity(self.x_end, self.drive, self.K, self.n, self.channel, g.tubes,
+                                           self.slice))
+        # largest inlet pressure: the full drive without a tube, else the channel's share at the end
+        self.p_max = self.drive if not g.tubes else 1.2 * (self.drive - lumped.tube_drop(
+            self.u_end, self.K, self.n, self.channel, g.tubes))
+        rate = 6.0 / g.height
+        so = case.solver
+        self.shear_rate_range = (so.shear_rate_min or SHEAR_RATE_CLIP[0] * rate * self.u_end,
+                                 so.shear_rate_max or SHEAR_RATE_CLIP[1] * rate * self.u_peak)
+        self.inlet = None
+        self.edge = None
+        self.front = 0.0
+        self.detached = 0
+        self.detached_max = 0
+        self._sums = np.zeros(4)  # Σ p_in, Σ p_probe, n, n probe
+
+    # ------------------------------------------------------------------ lumped counterpart
+    def lumped_front(self, t):
+        g = self.case.geometry
+        return lumped.front(t, self.drive, self.K, self.n, self.channel, g.tubes, self.slice)
+
+    def lumped_time(self, x):
+        g = self.case.geometry
+        return lumped.front_time(x, self.drive, self.K, self.n, self.channel, g.tubes, self.slice)
+
+    def tube_drop(self, u: float) -> float:
+        return lumped.tube_drop(u, self.K, self.n, self.channel, self.case.geometry.tubes)
+
+    # ------------------------------------------------------------------ geometry
+    def _cross(self):
+        g = self.case.geometry
+        return (g.height,) if self.dim == 2 else (g.height, g.width)
+
+    @property
+    def area(self) -> float:
+        """Cross-section of the buffer: b (2D, per unit depth) or b w (3D)."""
+        return float(np.prod(self._cross()))
+
+    def particles(self) -> ParticleSet:
+        cross = self._cross()
+        fluid = self.fluid_block((-self.buffer,) + (0.0,) * len(cross), (0.0,) + cross)
+        fluid.v[:, 0] = self.u0
+        walls = self.wall_shell((-self.buffer - self.tail,) + (0.0,) * len(cross), (self.length,) + cross,
+                                open_axes=((0, -1), (0, 1)))
+        return ParticleSet.concatenate(fluid, walls)
+
+    def domain(self) -> Domain:
+        cross = self._cross()
+        t = WALL_LAYERS * self.spacing
+        x_lo = -self.buffer - self.tail
+        return Domain(lower=(x_lo,) + (-t,) * len(cross),
+                      upper=(self.length + 4 * self.h,) + tuple(c + t for c in cross),
+                      periodic=(False,) * self.dim,
+                      region_lower=(x_lo,) + (0.0,) * len(cross),
+                      region_upper=(self.length + 2 * self.h,) + cross)
+
+    def reference_velocity(self, surface_tension: float = 0.0) -> float:
+        return self.u_peak
+
+    def sound_speed(self) -> float:
+        """c0 = max(10 U_peak, sqrt(100 p_max/ρ0)): |Δρ/ρ0| ≲ 1 % at the largest pressure."""
+        if self.case.solver.sound_speed is not None:
+            return self.case.solver.sound_speed
+        return max(10.0 * self.u_peak, math.sqrt(100.0 * self.p_max / self.fluid.density))
+
+    # ------------------------------------------------------------------ solver hooks
+    def attach(self, solver) -> None:
+        self.inlet = PressureInlet(solver.f, self.drive, self.tube_drop, self.area, self.spacing)
+        self.edge = LeadingEdge(solver.f, self.spacing, self.length + 4 * self.h)
+        if self.n != 1.0:
+            from ..viscosity import PowerLaw
+
+            solver.viscosity = PowerLaw(solver.f, solver.grid, solver.kernel, self.K, self.n,
+                                        *self.shear_rate_range, self.spacing)
+        solver.hooks.append(lambda s: self.inlet.free_slip())
+        solver.post_force_hooks.append(self._after_forces)
+
+    def _after_forces(self, solver) -> None:
+        self.inlet.push()
+        self.front, self.detached = self.edge.compute()
+        self.detached_max = max(self.detached_max, self.detached)
+        self._sums[0] += self.inlet.p_in
+        self._sums[2] += 1
+        if math.isfinite(self.inlet.p_probe):
+            self._sums[1] += self.inlet.p_probe
+            self._sums[3] += 1
+
+    def diagnostics(self, solver) -> dict[str, float]:
+        """Inlet and front state; the pressures are means since the previous row."""
+        s = self._sums
+        inlet = self.inlet
+        U = inlet.u
+        g = self.case.geometry
+        mu = self.K * max(6.0 * abs(U) / g.height, 1e-12) ** (self.n - 1.0)
+        row = {
+            "front_m": self.front, "detached_particles": float(self.detached),
+            "inlet_pressure_Pa": inlet.p_in, "inlet_pressure_mean_Pa": s[0] / s[2] if s[2] else math.nan,
+            "inlet_probe_mean_Pa": s[1] / s[3] if s[3] else math.nan, "inlet_probe_Pa": inlet.p_probe,
+            "inlet_acceleration_m_per_s2": inlet.a_in, "tube_drop_Pa": self.tube_drop(U),
+            "buffer_velocity_m_per_s": U, "flow_rate_m3_per_s": U * g.height * g.width,
+            "buffer_mass_kg": inlet.mass, "buffer_back_m": inlet.x_back,
+            "reynolds": self.fluid.density * abs(U) * g.height / mu,
+        }
+        self._sums[:] = 0.0
+        return row
