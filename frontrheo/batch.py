@@ -1,7 +1,7 @@
 """``frontrheo batch``: analyse many recordings, in parallel, with replicate statistics.
 
-Input is a folder of recordings (video files, TIFF stacks, folders of numbered images,
-each with an optional sidecar TOML) or a manifest CSV::
+Input is a folder of recordings (at its top level: video files, TIFF stacks, folders of
+numbered images, each with an optional sidecar TOML) or a manifest CSV::
 
     video,group,height,pressure,tube,fps
     rec/a1.avi,water-300Pa,150um,300Pa,1cm:125um,500
