@@ -157,6 +157,10 @@ def main(argv=None):
             print(f"check     {dim}D n={n:3d} R/ds={res['radius_over_spacing']:5.2f} "
                   f"γ={res['gamma_N_per_m']*1e3:7.2f}±{res['gamma_std']*1e3:.2f} mN/m "
                   f"(target 72.8, {100*res['error']:+.1f} %)", flush=True)
+    checks = [{"dim": r["dim"], "radius_over_spacing": r["radius_over_spacing"],
+               "gamma_target_N_per_m": GAMMA, "gamma_measured_N_per_m": r["gamma_N_per_m"]}
+              for r in report["check"]]
+    validated = bool(checks) and all(abs(r["error"]) <= 0.03 for r in report["check"])
     if not args.quick:
         path = calibration.TABLE
         path.parent.mkdir(exist_ok=True)
@@ -164,8 +168,8 @@ def main(argv=None):
             "description": "K = γ ds^(d−1)/ε from the Laplace pressure of relaxed square/cube "
                            "droplets (pipelines/sph_surface_tension.py), h = 1.8 ds, c0 rule of "
                            "sph.simulation",
-            **table}, indent=1))
-        print("wrote", path)
+            **table, "validated": validated, "checks": checks}, indent=1, ensure_ascii=False))
+        print("wrote", path, "(validated)" if validated else "(NOT validated: checks beyond 3 %)")
     for dim, size in ([(2, 24 * DS)] if args.quick else [(2, 30 * DS), (3, 16 * DS)]):
         eps, _, source = calibration.epsilon_for(GAMMA, DS, dim, size / 2, table)
         res = oscillation(dim, size, epsilon=eps)

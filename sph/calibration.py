@@ -55,7 +55,8 @@ def calibration_constant(dim: int, radius_over_spacing: float | None = None,
     k = np.array([p["K"] for p in points])
     at = x[-1] if radius_over_spacing is None else math.log(radius_over_spacing)
     where = "flat-interface limit" if radius_over_spacing is None else f"R/ds = {radius_over_spacing:.3g}"
-    return float(np.interp(at, x, k)), f"Laplace calibration ({len(points)} droplets, {where})"
+    flag = "" if table.get("validated", True) else "; UNVALIDATED: its checks missed the target"
+    return float(np.interp(at, x, k)), f"Laplace calibration ({len(points)} droplets, {where}{flag})"
 
 
 def epsilon_for(surface_tension: float, spacing: float, dim: int,

@@ -66,6 +66,10 @@ class Simulation:
         log.info("%s %dD: %d fluid + %d wall particles, ds = %.3g m, c0 = %.3g m/s, "
                  "eps = %.4g (%s)", case.scene, case.dimension, self.parameters["n_fluid"],
                  self.parameters["n_wall"], case.spacing, c0, epsilon, source)
+        if fluid.surface_tension and ("UNVALIDATED" in source or "no calibration" in source):
+            log.warning("surface tension %.4g N/m: eps from a %s; the droplet's Laplace "
+                        "pressure need not match it (pipelines/sph_surface_tension.py)",
+                        fluid.surface_tension, source)
 
     def sample(self) -> dict[str, float]:
         """One diagnostics row: time, step, Δt, the run-wide and the scene's diagnostics."""
