@@ -41,11 +41,12 @@ class ParticleFields:
         for name in _CARRIED:
             dtype = vec if name in ("x", "v", "a") else getattr(self, name).dtype
             setattr(self, "_t_" + name, ti.field(dtype, self.n))
-        self.x.from_numpy(particles.x)
-        self.v.from_numpy(particles.v)
+        real = ti.lang.util.to_numpy_type(self.mass.dtype)  # f64 or f32, as ti.init chose
+        self.x.from_numpy(particles.x.astype(real))
+        self.v.from_numpy(particles.v.astype(real))
         self.kind.from_numpy(particles.kind.astype(np.int32))
         self.pid.from_numpy(np.arange(self.n, dtype=np.int32))
-        self.mass.from_numpy(particles.mass)
+        self.mass.from_numpy(particles.mass.astype(real))
 
     @ti.kernel
     def _gather(self, order: ti.template()):

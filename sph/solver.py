@@ -128,7 +128,7 @@ class Solver:
         self.eps_table = ti.field(float, (N_TYPES, N_TYPES))
         eps = np.zeros((N_TYPES, N_TYPES))
         eps[ParticleType.FLUID, ParticleType.FLUID] = config.epsilon
-        self.eps_table.from_numpy(eps)
+        self.eps_table.from_numpy(eps.astype(ti.lang.util.to_numpy_type(self.eps_table.dtype)))
         self.has_pair = bool(config.epsilon != 0.0)
         # anti-clumping term: R = |P_coh|/ρ0², f = W(r)/W(ds)
         self.w_ds = float(wendland(config.spacing, config.h, config.dim))
