@@ -43,17 +43,21 @@ def time_sph(dim, n_side, steps, repeats):
     solver.initialise()
     for _ in range(3):  # compile and warm up
         solver.step()
-    best = math.inf
+    best, best_cpu = math.inf, math.inf
     for _ in range(repeats):
         ti.sync()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
             solver.step()
         ti.sync()
         best = min(best, (time.perf_counter() - t0) / steps)
+        best_cpu = min(best_cpu, (time.process_time() - c0) / steps)
     neighbours = float(solver.grid.n_neighbours.to_numpy()[:solver.f.n].mean())
     return {"dim": dim, "n": solver.n_fluid, "ns_per_particle_step": best / solver.n_fluid * 1e9,
-            "s_per_step": best, "neighbours": neighbours}
+            "cpu_ns_per_particle_step_per_core": best_cpu / os.cpu_count() / solver.n_fluid * 1e9,
+            "s_per_step": best, "neighbours": neighbours,
+            "neighbours_within_support": float(sim.sample()["neighbours_mean"]),
+            "list_rebuild_fraction": solver.grid.builds / max(solver.steps, 1)}
 
 
 def kdtree_step(x, v, a, m, dt, h, dim, rho0, c0, mu, eps, sigma):
@@ -98,12 +102,13 @@ def time_kdtree(dim, n_side, steps):
     eps = 0.0728 * ds ** (dim - 1) / 3.5
     v, a = np.zeros_like(x), np.zeros_like(x)
     x, v, a, nb = kdtree_step(x, v, a, m, 1e-7, h, dim, 998.0, 30.0, 1e-3, eps, sigma)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         x, v, a, nb = kdtree_step(x, v, a, m, 1e-7, h, dim, 998.0, 30.0, 1e-3, eps, sigma)
     dt = (time.perf_counter() - t0) / steps
+    cpu = (time.process_time() - c0) / steps
     return {"dim": dim, "n": len(x), "ns_per_particle_step": dt / len(x) * 1e9, "s_per_step": dt,
-            "neighbours": nb}
+            "cpu_ns_per_particle_step": cpu / len(x) * 1e9, "neighbours": nb}
 
 
 def main(argv=None):
@@ -125,16 +130,22 @@ def main(argv=None):
             r = time_sph(dim, n_side, steps, repeats=3)
             r.update(code=f"sph ({args.arch}, {args.precision})")
             rows.append(r)
-            print(f"{dim}D N={r['n']:7d}: {r['ns_per_particle_step']:8.1f} ns/particle/step "
-                  f"({r['s_per_step']*1e3:.2f} ms/step), {r['neighbours']:.1f} neighbours", flush=True)
+            print(f"{dim}D N={r['n']:7d}: {r['ns_per_particle_step']:8.1f} ns/particle/step wall "
+                  f"({r['s_per_step']*1e3:.2f} ms/step; CPU time / {os.cpu_count()} cores: "
+                  f"{r['cpu_ns_per_particle_step_per_core']:.1f} ns), "
+                  f"{r['neighbours_within_support']:.1f} neighbours within 2h "
+                  f"({r['neighbours']:.1f} listed), lists rebuilt on {100*r['list_rebuild_fraction']:.0f} % "
+                  "of steps", flush=True)
         n_side = sizes[dim][0] if args.quick else (50 if dim == 2 else 14)
         base = time_kdtree(dim, n_side, 3)
         base.update(code="numpy + scipy cKDTree")
         rows.append(base)
         ours = [r for r in rows if r["dim"] == dim and r["code"].startswith("sph")][0]
-        print(f"{dim}D N={base['n']:7d}: {base['ns_per_particle_step']:8.1f} ns/particle/step with the "
-              f"KD-tree step ({base['neighbours']:.1f} neighbours): "
-              f"{base['ns_per_particle_step'] / ours['ns_per_particle_step']:.0f}× the sph step", flush=True)
+        print(f"{dim}D N={base['n']:7d}: {base['ns_per_particle_step']:8.1f} ns/particle/step wall with the "
+              f"KD-tree step ({base['neighbours']:.1f} neighbours, single-threaded numpy): "
+              f"{base['ns_per_particle_step'] / ours['ns_per_particle_step']:.0f}× the sph step "
+              f"(wall), {base['cpu_ns_per_particle_step'] / ours['cpu_ns_per_particle_step_per_core'] / os.cpu_count():.0f}× "
+              "in CPU time", flush=True)
     info = {"cpu_count": os.cpu_count(), "arch": args.arch, "precision": args.precision,
             "load_average": os.getloadavg(), "rows": rows}
     out = Path(args.out)

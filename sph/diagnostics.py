@@ -6,7 +6,7 @@
     density_error_mean    ⟨|ρ/ρ0 − 1|⟩ over bulk particles
     density_error_max     max |ρ/ρ0 − 1| over bulk particles
     pressure_mean_Pa, pressure_max_Pa   over all fluid particles
-    neighbours_mean       mean neighbour count of fluid particles (within 2h)
+    neighbours_mean       mean count of neighbours within 2h of fluid particles
 
 Bulk particles are those with surface indicator s_i < 0.1 (sph.solver): near a free surface
 summation density is short by up to ~40 % for want of neighbours, not because the fluid is
@@ -36,6 +36,10 @@ class Diagnostics:
         # 7 Σ neighbours; maxima: 8 |Δρ| bulk, 9 p
         self.out = ti.field(float, 10)
 
+    @ti.func
+    def _count(self, i, j, r, r2, n: ti.template()):
+        n[0] += 1.0
+
     @ti.kernel
     def _reduce(self):
         for k in range(10):
@@ -59,7 +63,9 @@ class Diagnostics:
                         drho_max = ti.max(drho_max, d)
                     acc[5] += self.f.p[i]
                     acc[6] += 1.0
-                    acc[7] += ti.cast(self.grid.n_neighbours[i], float)
+                    n = ti.Vector([0.0])
+                    self.grid.for_each_neighbour(i, self._count, n)
+                    acc[7] += n[0]
                     p_max = ti.max(p_max, self.f.p[i])
             for k in ti.static(range(8)):
                 ti.atomic_add(self.out[k], acc[k])
