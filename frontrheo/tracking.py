@@ -8,9 +8,11 @@ one's maximum x — made robust:
 * shadows off; the model learns during ``warmup`` frames of the dry channel, which yield
   no front, and is frozen afterwards, so a slow or pinned front is never absorbed;
 * lamp flicker is divided out with the grey level outside the channel;
-* the front is the foreground blob joined to the inlet side of the view (continuity
-  gating: it must overlap the wetted region of the previous frame and lie within a
-  velocity gate), so dust, bubbles and noise cannot capture it;
+* the front is the foreground blob that spans the channel's width and is joined to the
+  inlet side of the view (continuity gating: it must overlap the wetted region of the
+  previous frame and lie within a velocity gate), so dust, bubbles and noise cannot
+  capture it; the binned band is smoothed (3×3) before MOG2 so that faint fronts clear its
+  threshold, and MOG2's variances start at the noise measured over the warm-up;
 * sub-pixel refinement on the full-resolution difference to the warm-up background:
   each row's edge by the area under its normalised step (unbiased for any symmetric
   blur), a robust parabola through the rows' edges, the leading edge at its maximum,
@@ -52,7 +54,7 @@ class TrackerSettings:
     direction: str = "auto"
     lost_frames: int = 10  # frames without a front after which the trace ends
     edge_reach_px: int = 6  # half-width of each row's sub-pixel window
-    meniscus_px: int = 48  # how far a row's edge may trail the tip
+    meniscus_px: int = 48  # how far a row's edge may trail the tip (at least half the band)
 
     def __post_init__(self):
         if self.direction not in DIRECTIONS:
@@ -121,14 +123,15 @@ class _Tracker:
         self.sub_h = rows.stop - rows.start
         ds = s.downscale
         self.small_size = (self.w // ds, self.sub_h // ds)
-        self.mog = cv2.createBackgroundSubtractorMOG2(history=s.history, varThreshold=s.var_threshold,
-                                                      detectShadows=False)
-        self.kernel = np.ones((3, 3), np.uint8)
+        self.mog = None  # built at the end of the warm-up, from its frames
+        self.warm: list[np.ndarray] = []
+        self.kernel = np.ones((5, 5), np.uint8)  # opens away specks the 3×3 smoothing spread
         self.ref_rows = self._reference_rows(band)
         self.ref_level = None
         self.bg_sum = np.zeros((self.sub_h, self.w), np.float64)
         self.bg = None
         self.min_area = s.min_area * self.small_size[0] * self.small_size[1]
+        self.meniscus_px = max(s.meniscus_px, self.sub_h // 2)  # a deep meniscus trails further
         self.direction = None if s.direction == "auto" else s.direction
         self.frames: list[int] = []
         self.x: list[float] = []
@@ -166,12 +169,14 @@ class _Tracker:
             raise TrackingError(f"frame {k} has shape {image.shape}, the first had {(self.h_img, self.w)}")
         sub = self._normalised(image)
         small = cv2.resize(sub, self.small_size, interpolation=cv2.INTER_AREA) if self.s.downscale > 1 else sub
+        small = cv2.blur(small, (3, 3))  # a third of the noise: faint fronts clear MOG2's threshold
         if k < self.s.warmup:
-            self.mog.apply(small, learningRate=-1)
+            self.warm.append(small)
             self.bg_sum += sub
             return True
-        if self.bg is None:
+        if self.mog is None:
             self.bg = (self.bg_sum / self.s.warmup).astype(np.float32)
+            self.mog = self._trained_model()
         mask = self.mog.apply(small, learningRate=0)
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, self.kernel)
         lead_s = self._front_blob(mask, k)
@@ -197,15 +202,31 @@ class _Tracker:
         self.err.append(tip_err)
         return True
 
+    def _trained_model(self):
+        """MOG2 (shadows off) trained on the warm-up frames, its variances started at the
+        sensor noise measured across them rather than OpenCV's fixed guess (σ ≈ 3.9 grey
+        levels), which a short warm-up would keep and which hides faint fronts."""
+        mog = cv2.createBackgroundSubtractorMOG2(history=self.s.history, varThreshold=self.s.var_threshold,
+                                                 detectShadows=False)
+        if len(self.warm) > 1:
+            var = float(np.median(np.var(np.stack(self.warm).astype(np.float32), axis=0, ddof=1)))
+            mog.setVarInit(max(var, 0.25))
+            mog.setVarMin(max(0.5 * var, 0.1))
+        for small in self.warm:
+            mog.apply(small, learningRate=-1)
+        self.warm = []
+        return mog
+
     def _front_blob(self, mask: np.ndarray, k: int):
         """Leading edge (small oriented px) of the blob that is the liquid, or None."""
-        n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
         if n <= 1:
             return None
         ws = self.small_size[0]
         left, width, area = stats[1:, cv2.CC_STAT_LEFT], stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_AREA]
         right = left + width - 1
-        big = area >= self.min_area
+        # the liquid fills the channel across its width; dust, bubbles and noise do not
+        big = (area >= self.min_area) & (stats[1:, cv2.CC_STAT_HEIGHT] >= 0.5 * self.small_size[1])
         if self.direction is None:
             from_left = big & (left <= 1) & (right < ws - 2)
             from_right = big & (right >= ws - 2) & (left > 1)
@@ -215,22 +236,29 @@ class _Tracker:
             best_right = area[from_right].max() if from_right.any() else 0
             self.direction = "left-to-right" if best_left >= best_right else "right-to-left"
             log.info("flow direction detected: %s", self.direction)
-        if self.direction == "left-to-right":
-            lead, trail = right, left
-        else:
-            lead, trail = ws - 1 - left, ws - 1 - right
-        if self.lead_s is None or len(self.x) < 3:
-            ok = big & (trail <= 1 if self.lead_s is None else trail <= self.lead_s + 2)
-        else:
+        trail = left if self.direction == "left-to-right" else ws - 1 - right
+        candidates = np.flatnonzero(big & (trail <= (1 if self.lead_s is None else self.lead_s + 2)))
+        if candidates.size == 0:
+            return None
+        lead = np.array([self._robust_lead(labels == i + 1) for i in candidates])
+        if self.lead_s is not None and len(self.x) >= 3:
             dk = k - self.last_k
             predicted = self.lead_s + self.v_s * dk
             gate = 4.0 + 2.0 * abs(self.v_s) * dk
-            ok = (big & (trail <= self.lead_s + 2) & (lead >= self.lead_s - 3 - abs(self.v_s))
-                  & (lead <= predicted + gate))
-        if not ok.any():
-            return None
-        i = np.flatnonzero(ok)[np.argmax(area[ok])]
-        return float(lead[i])
+            inside = (lead >= self.lead_s - 3 - abs(self.v_s)) & (lead <= predicted + gate)
+            candidates, lead = candidates[inside], lead[inside]
+            if candidates.size == 0:
+                return None
+        return float(lead[np.argmax(area[candidates])])
+
+    def _robust_lead(self, blob: np.ndarray) -> float:
+        """Leading edge of a blob (small oriented px): the 90th percentile of its rows'
+        leading ends, so that a speck of dust touching the front cannot drag it ahead."""
+        if self.direction == "right-to-left":
+            blob = blob[:, ::-1]
+        rows = blob.any(axis=1)
+        ends = blob.shape[1] - 1 - np.argmax(blob[rows, ::-1], axis=1)
+        return float(np.percentile(ends, 90))
 
     def _refine(self, sub: np.ndarray, coarse_u: float, k: int, image: np.ndarray):
         """Sub-pixel leading edge and its standard error, oriented full-res u."""
@@ -241,7 +269,7 @@ class _Tracker:
         else:
             bg = self.bg
         contrast = self._contrast(sub, bg, coarse_u)
-        lo = int(max(coarse_u - s.meniscus_px, 0))
+        lo = int(max(coarse_u - self.meniscus_px, 0))
         hi = int(min(coarse_u + s.downscale + reach + 2, self.w))
         if contrast is None or hi - lo < 2 * reach + 2:
             return coarse_u, s.downscale / np.sqrt(12.0)

@@ -43,7 +43,6 @@ from frontrheo.baselines import track_profile, track_thesis_mog2
 from frontrheo.calibration import find_channel
 from frontrheo.config import Setup
 from frontrheo.errors import FrontrheoError
-from frontrheo.fitting import fit_newtonian_front
 from frontrheo.kinematics import FrontTrace
 from frontrheo.tracking import TrackerSettings, TrackResult, track_front
 from frontrheo.video import open_frames, prefetch
@@ -100,11 +99,9 @@ def score(result: TrackResult | None, truth_px: np.ndarray, width_px: int, setup
     edge, NaN out of view]. Errors are taken over the frames with the front between 6 px
     and ``width_px`` − 16 px (the project's tracker stops ~10 px before the far edge).
     The method's own positions become a trace (t = frame/fps, x = inlet offset +
-    x_px/px_per_m) for :func:`analyze_trace`, whose Newtonian η is scored (where
-    analyze_trace itself raises a ValueError in its power-law fit, the Newtonian fit it
-    would have used is run alone and the note says so). ``lost`` is a gross error (> GROSS_PX,
-    also where the front is not in view) or coverage below MIN_COVERAGE; ``passed`` is
-    not lost with |η error| ≤ ETA_TOL_PCT.
+    x_px/px_per_m) for :func:`analyze_trace`, whose Newtonian η is scored. ``lost`` is a
+    gross error (> GROSS_PX, also where the front is not in view) or coverage below
+    MIN_COVERAGE; ``passed`` is not lost with |η error| ≤ ETA_TOL_PCT.
     """
     window = np.flatnonzero((truth_px >= 6) & (truth_px <= width_px - 16))
     out = dict(rms_px=np.nan, bias_px=np.nan, max_err_px=np.nan, coverage=0.0, gross=0, points=0,
@@ -127,9 +124,6 @@ def score(result: TrackResult | None, truth_px: np.ndarray, width_px: int, setup
     except FrontrheoError as exc:
         out["note"] = f"analysis failed: {exc}"
         est = np.nan
-    except ValueError as exc:  # lmfit's NaN error from the power-law fit: not the tracker's doing
-        out["note"] = f"analyze_trace raised {exc.__class__.__name__} ({str(exc)[:40]}...); Newtonian fit alone"
-        est = fit_newtonian_front(trace, setup.drive, setup.channel, setup.tubes).params["eta"]
     out.update(eta_mPa_s=est * 1e3, eta_err_pct=100.0 * (est / eta - 1.0))
     out["lost"] = bool(gross > 0 or out["coverage"] < MIN_COVERAGE)
     out["passed"] = bool(not out["lost"] and abs(out["eta_err_pct"]) <= ETA_TOL_PCT)

@@ -19,3 +19,14 @@ def test_analyze_benchmark_quick(tmp_path):
     assert given["n_err"].abs().max() < 0.02
     speed = pd.read_csv(tmp_path / "analyze_speed.csv")
     assert speed["analyze_fps"].iloc[0] > 0
+
+
+def test_tracking_pipelines_quick(tmp_path):
+    for script in ("tracking_speed_accuracy.py", "tracking_failure_map.py"):
+        proc = subprocess.run([sys.executable, str(ROOT / "pipelines" / script), "--quick", "--out", str(tmp_path)],
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr
+    points = pd.read_csv(tmp_path / "tracking_speed_accuracy.csv")
+    project = points[points["method"].str.startswith("project") & ~points["method"].str.contains("coarse")]
+    assert (project["rms_px"] < 0.5).all() and (project["eta_err_pct"].abs() < 1.0).all()
+    assert (tmp_path / "tracking_failure_map.png").exists()

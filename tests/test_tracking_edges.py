@@ -16,7 +16,7 @@ flicker        0.05         0.2 (end)    0.05          0.05
 jitter [px]    0.3          2            2             2
 drifting dust  40           320 (end)    320 (end)     320 (end)
 JPEG quality   15           2 (end)      2 (end)       2 (end)
-contrast, σ=4  20           20           6             10
+contrast, σ=4  20           10           6             10
 =============  ===========  ===========  ============  ============
 
 "(end)": passes over the whole grid. The slow edges at 0.01 px/frame take 10 000 frames;
@@ -37,7 +37,7 @@ INSIDE = {
     "thesis full": {"speed_slow": 0.05, "speed_fast": 80.0, "flicker": 0.05, "jitter_px": 0.3,
                     "drifting_dust": 40, "jpeg_quality": 15, "contrast": (20.0, 4.0)},
     "project ds2": {"speed_slow": 0.05, "speed_fast": 60.0, "flicker": 0.2, "jitter_px": 2.0,
-                    "drifting_dust": 320, "jpeg_quality": 2, "contrast": (20.0, 4.0)},
+                    "drifting_dust": 320, "jpeg_quality": 2, "contrast": (10.0, 4.0)},
     "profile band": {"speed_slow": 0.05, "speed_fast": 80.0, "flicker": 0.05, "jitter_px": 2.0,
                      "drifting_dust": 320, "jpeg_quality": 2, "contrast": (6.0, 4.0)},
     "profile axis": {"speed_slow": 0.05, "speed_fast": 80.0, "flicker": 0.05, "jitter_px": 2.0,
@@ -77,8 +77,8 @@ def test_one_tracker_fails_where_another_passes(fails, passes, axis, value):
     assert not outcome(fails, axis, value)["passed"]
 
 
-@pytest.mark.xfail(strict=False, reason="project tracker: MOG2 foreground needs contrast > √var_threshold × "
-                   "max(σ_binned, √varMin) = 5 × 2 = 10 grey levels; the band profile reaches 6 at σ = 4")
-def test_project_tracker_at_low_contrast():
-    assert outcome("profile band", "contrast", (10.0, 4.0))["passed"]
+def test_project_tracker_sees_fronts_the_thesis_method_misses():
+    """Contrast 10 over σ = 4: MOG2 with its variances started at the measured noise, on a
+    smoothed band, still finds the front; the thesis' plain MOG2 does not."""
     assert outcome("project ds2", "contrast", (10.0, 4.0))["passed"]
+    assert not outcome("thesis full", "contrast", (10.0, 4.0))["passed"]
