@@ -22,6 +22,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python pipelines/analyze_benchmark.py --out results/bench
+	$(BIN)/python pipelines/tracking_speed_accuracy.py --out results/bench
+	$(BIN)/python pipelines/tracking_failure_map.py --out results/bench
 
 clean:
 	rm -rf results .pytest_cache
