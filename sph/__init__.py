@@ -7,8 +7,8 @@ tension, velocity Verlet with the adaptive time step of thesis Eq. 2.69 plus the
 and a cell-linked neighbour search (counting sort, particles reordered by cell).
 
 Importing :mod:`sph` is cheap: it does not import Taichi. Only entry points (the ``sph`` CLI,
-the ``pipelines/sph_*.py`` scripts, test fixtures) call ``ti.init``; build a solver with
-:func:`sph.simulation.build_simulation` afterwards.
+the ``pipelines/sph_*.py`` scripts, test fixtures) call ``ti.init``; then build a run with
+:class:`sph.simulation.Simulation` (a case file in, a solver out).
 
 Units: SI throughout (m, s, kg, Pa, N/m). In 2D every extensive quantity is per unit depth
 (mass in kg/m, pair-potential energy in J/m) so that pressures stay in Pa and the surface
