@@ -28,7 +28,10 @@ Unknown keys, missing keys, wrong types and out-of-range values raise :class:`Ca
 with the file and the offending key.
 """
 import dataclasses
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 from dataclasses import dataclass
 from pathlib import Path
 

@@ -1,5 +1,8 @@
 """Taichi for the sph tests: CPU, f64, initialised once per test module (entry point)."""
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 from pathlib import Path
 
 import pytest
