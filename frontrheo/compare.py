@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import json
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,11 @@ from .fitting import _quality
 from .groups import estimate_stats, mean_front
 from .kinematics import FrontTrace
 from .runfile import RunFile, read_run, read_video_frames
-from .theory import front_position, front_time
+from .theory import Tube, front_position, front_time
+
+#: a 2-D slice along the channel (generator "sph-2d") is an infinitely wide channel, f = 1:
+#: it is analysed as a channel this many times wider (f = 1 − 2e-5 at α = 0.3)
+SLICE_WIDTH_FACTOR = 1e4
 
 
 @dataclass
@@ -65,8 +69,11 @@ class Comparison:
 def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = None) -> Comparison:
     """Compare the run at ``sim`` with theory and with the experiments at ``exp``."""
     run = read_run(sim)
-    setup = run.setup()
+    setup = analysis_setup(run)
     notes: list[str] = []
+    if run.generator == "sph-2d":
+        notes.append("sph-2d is a vertical slice (f = 1): theory and analysis use the equivalent "
+                     f"{SLICE_WIDTH_FACTOR:g}× wider channel (analysis_setup)")
     sim_rh = analyze_trace(run.trace(), setup)
     t = np.asarray(run.t_s, float)
     theory = _theory(run, setup, t)
@@ -104,6 +111,24 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
 def _theory(run: RunFile, setup: Setup, t) -> np.ndarray:
     """The lumped theory's x(t) [m] for the run's setup and fluid, from (x0_m, t0_s)."""
     return front_position(t, setup.drive, *run.K_n, setup.channel, setup.tubes, run.x0_m, run.t0_s)
+
+
+def analysis_setup(run: RunFile, **overrides) -> Setup:
+    """The setup to analyse ``run`` with: :meth:`RunFile.setup`, except for a 2-D slice
+    (generator "sph-2d"), which is exact for an infinitely wide channel (f = 1), not for the
+    run's w: it becomes the channel SLICE_WIDTH_FACTOR = k times wider, with each tube length
+    scaled by k⁻ⁿ (the tube's drop at the same column velocity is unchanged, the tube's Q
+    being w b U; exact at the run's flow index n) and the capillary pressure folded into ΔP
+    (ΔP + p_c unchanged). A recording of the slice's rendered video needs the same setup.
+    """
+    setup = run.setup(**overrides)
+    if run.generator != "sph-2d":
+        return setup
+    k, n = SLICE_WIDTH_FACTOR, run.K_n[1]
+    scale = overrides.get("scale", setup.scale)
+    return replace(setup, width=setup.width * k, pressure=setup.drive, surface_tension=None,
+                   contact_angle=None, tubes=tuple(Tube(t.length * k ** (-n), t.radius) for t in setup.tubes),
+                   scale=scale)
 
 
 def _pair(name: str, data, model) -> dict:
@@ -207,7 +232,7 @@ def _trace(front: pd.DataFrame) -> FrontTrace:
 def _tracker_check(run: RunFile, setup: Setup) -> tuple[dict, dict]:
     """Run the image pipeline on the run's rendered video; its error against the trace."""
     r = run.rendering
-    video_setup = run.setup(fps=r.fps, inlet_offset=r.inlet_offset_m, scale=r.px_per_m)
+    video_setup = analysis_setup(run, fps=r.fps, inlet_offset=r.inlet_offset_m, scale=r.px_per_m)
     if r.path is not None:
         analysis = analyze_video(r.path, video_setup)
     else:

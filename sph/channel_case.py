@@ -5,6 +5,8 @@
     spacing = "15um"             # particle spacing ds (sph2d, sph3d)
     end_position = "4mm"         # stop when the front reaches this, or/and
     end_time = "80ms"            # stop at this time (at least one of the two)
+    start_position = "0.2mm"     # optional: channel prefilled to x0, moving at the lumped U(x0)
+                                 # (default 0 with a tube; 15 % of the end without: U(0) = ∞)
 
     [channel]
     height = "300um"             # b
@@ -114,6 +116,7 @@ class ChannelCase:
     solver: ChannelSolver
     text: str = ""
     scene: str = "channel"
+    start_position: float | None = None
 
     @property
     def generator(self) -> str:
@@ -131,6 +134,7 @@ class ChannelCase:
             "scene": "channel", "model": self.model,
             "case_spacing_m": self.spacing or nan, "case_end_time_s": self.end_time or nan,
             "case_end_position_m": self.end_position or nan,
+            "case_start_position_m": nan if self.start_position is None else self.start_position,
             "case_height_m": g.height, "case_width_m": g.width, "case_length_m": g.length,
             "case_pressure_Pa": g.pressure,
             "case_tube_length_m": [t.length for t in g.tubes] or [nan],
@@ -145,7 +149,8 @@ class ChannelCase:
         }
 
 
-_TOP = {"scene", "model", "spacing", "end_time", "end_position", "channel", "fluid", "output", "solver"}
+_TOP = {"scene", "model", "spacing", "end_time", "end_position", "start_position", "channel", "fluid",
+        "output", "solver"}
 
 
 def _q(table: dict, key: str, kind: str, where: str, required: bool = True):
@@ -291,7 +296,9 @@ def parse_channel_case(data: dict, source: str = "case", text: str = "") -> Chan
     if solver.sound_speed is not None and not solver.sound_speed > 0:
         raise CaseError(f"{where}: sound_speed must be positive")
 
-    case = ChannelCase(model, spacing, end_time, end_position, geometry, fluid, output, solver, text)
+    start = _q(data, "start_position", "length", source, required=False)
+    case = ChannelCase(model, spacing, end_time, end_position, geometry, fluid, output, solver, text,
+                       start_position=start)
     _check_feasible(case, source)
     return case
 
@@ -305,6 +312,8 @@ def _check_feasible(case: ChannelCase, source: str) -> None:
         raise CaseError(f"{source}: end_time must be positive")
     if case.end_position is not None and not case.end_position > 0:
         raise CaseError(f"{source}: end_position must be positive")
+    if case.start_position is not None and not (0 <= case.start_position < (case.end_position or g.length)):
+        raise CaseError(f"{source}: start_position must be ≥ 0 and before the end position")
     from frontrheo.theory import capillary_pressure
 
     drive = g.pressure

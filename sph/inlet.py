@@ -12,8 +12,12 @@ tension or wetting is simulated). Each buffer particle gets the acceleration
 
     a_in = p_in A / M_buf     (A = b in 2D, per unit depth; b w in 3D; M_buf = Σ_buffer m),
 
-so the total body force on the buffer is p_in A: in quasi-steady flow the buffer's momentum
-balance gives p(x = 0) = p_in − (M_buf/A) dU/dt. The walls exert no axial force on it (free
+so the total body force on the buffer is p_in A: the buffer's momentum balance gives
+p(x = 0) = p_in − (M_buf/A) dU/dt. The buffer is a device, and its inertia is not the
+experiment's: a fraction β (``compensation``, 0.9 in the channel scene) of it is supplied
+by the body force too, a_in += β dU/dt (U's rate of change smoothed over ~20 steps), which
+leaves p(0) = p_in − (1 − β)(M_buf/A) dU/dt (β = 1, a massless buffer, would put an
+integrator with no damping in the loop). The walls exert no axial force on it (free
 slip, pressure normal to the walls), so nothing else enters. This replaces the thesis'
 reservoir with a height-dependent body force (Eq. 5.2, f_h), which hid the imposed pressure:
 here ΔP in the case file is the experiment's ΔP.
@@ -44,8 +48,13 @@ class PressureInlet:
     velocity U [m/s];  area : A [m, or m² in 3D];  spacing : ds [m] (probe half-width)
     """
 
-    def __init__(self, fields, drive: float, tube_drop, area: float, spacing: float):
+    def __init__(self, fields, drive: float, tube_drop, area: float, spacing: float,
+                 compensation: float = 0.0, smoothing_steps: float = 20.0):
         self.f = fields
+        self.beta = float(compensation)
+        self.smoothing = 1.0 / float(smoothing_steps)
+        self.du_dt = 0.0
+        self._last = None  # (t, U) of the previous step
         self.drive = float(drive)
         self.tube_drop = tube_drop
         self.area = float(area)
@@ -89,6 +98,21 @@ class PressureInlet:
             if self.f.kind[i] == ParticleType.WALL and self.f.x[i][0] < 0.0:
                 self.f.v_wall[i][0] = -self.f.v_wall[i][0]
 
+    @ti.kernel
+    def bulk_tension(self, B: float, rho0: float, threshold: float):
+        """Unclamped Tait pressure (tension allowed) for bulk fluid particles, surface
+        indicator below ``threshold``: the free-surface clamp p ≥ 0 (sph.eos) is for the
+        kernel-truncation deficit at a surface, not for liquid that is being stretched."""
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID and self.f.surface[i] < threshold:
+                rho = self.f.rho[i]
+                if rho < rho0:
+                    s = rho / rho0
+                    s2 = s * s
+                    p = B * (s2 * s2 * s2 * s - 1.0)
+                    self.f.p[i] = p
+                    self.f.p_rho2[i] = p / (rho * rho)
+
     def measure(self) -> None:
         self._measure()
         out = self.out.to_numpy()
@@ -98,10 +122,15 @@ class PressureInlet:
         self.p_probe = float(out[3] / out[4]) if out[4] > 0 else math.nan
         self.p_in = self.drive - self.tube_drop(self.u)
 
-    def push(self) -> None:
-        """Measure, then add a_in to the buffer particles (after the solver's forces)."""
+    def push(self, t: float) -> None:
+        """Measure, then add a_in to the buffer particles (after the solver's forces) at
+        solver time ``t``."""
         self.measure()
         if self.mass <= 0:
             raise RuntimeError("the inlet buffer ran dry")
-        self.a_in = self.p_in * self.area / self.mass
+        if self._last is not None and t > self._last[0]:
+            rate = (self.u - self._last[1]) / (t - self._last[0])
+            self.du_dt += self.smoothing * (rate - self.du_dt)
+        self._last = (t, self.u)
+        self.a_in = self.p_in * self.area / self.mass + self.beta * self.du_dt
         self._push(self.a_in)

@@ -5,9 +5,13 @@ writing a run.h5 that frontrheo reads unchanged (frontrheo.runfile contract).
   channel's f(α), tube and capillary pressure), sampled at 2001 times to the end;
 * ``sph2d``/``sph3d``: the SPH channel scene (sph.scenes.channel) with the same file layout
   as ``sph run`` (sph.output: /diagnostics, /snapshots, every parameter as an attribute) plus
-  the contract (/trace every step, height_m, ..., generator "sph-2d" or "sph-3d").
+  the contract (/trace every step, height_m, ..., generator "sph-2d" or "sph-3d"), and
+  /trace/x_volume_m: the liquid volume in the channel over its cross-section, the column
+  length of a flat front (what the lumped model describes; the leading edge x_m leads it by
+  the front's depth).
 
-Every case key is a root attribute (``case_*``, SI); ``case_toml`` holds the file as written.
+The trace's clock is the lumped model's (``trace_time_offset_s`` = t_lumped(x0) added to the
+solver time; /diagnostics keep the solver time). Every case key is a root attribute (``case_*``, SI); ``case_toml`` holds the file as written.
 """
 from __future__ import annotations
 
@@ -112,7 +116,8 @@ class ChannelSimulation:
             "n_wall": self.particles.count(ParticleType.WALL), "precision": case.solver.precision,
             "drive_Pa": scene.drive, "aspect_factor": 1.0 if scene.slice else case.geometry.channel.f,
             "buffer_length_m": scene.buffer, "channel_length_m": scene.length,
-            "initial_velocity_m_per_s": scene.u0, "lumped_peak_velocity_m_per_s": scene.u_peak,
+            "initial_velocity_m_per_s": scene.u0, "start_position_m": scene.x0,
+            "trace_time_offset_s": scene.t0, "lumped_peak_velocity_m_per_s": scene.u_peak,
             "lumped_end_time_s": scene.t_end, "lumped_end_position_m": scene.x_end,
             "inlet_pressure_max_Pa": scene.p_max, "reference_viscosity_Pa_s": mu_ref,
             "shear_rate_min_1_s": scene.shear_rate_range[0] if n != 1 else math.nan,
@@ -139,12 +144,14 @@ class ChannelSimulation:
         from .output import RunWriter
 
         case, scene, solver = self.case, self.scene, self.solver
-        t_stop = case.end_time if case.end_time is not None else TIME_CAP * scene.t_end
+        t_stop = (case.end_time - scene.t0) if case.end_time is not None else TIME_CAP * (scene.t_end - scene.t0)
         x_stop = case.end_position if case.end_position is not None else math.inf
-        row_every = scene.t_end / DIAGNOSTIC_ROWS
-        snap_every = case.output.snapshot_interval or scene.t_end / SNAPSHOTS
+        row_every = (scene.t_end - scene.t0) / DIAGNOSTIC_ROWS
+        snap_every = case.output.snapshot_interval or (scene.t_end - scene.t0) / SNAPSHOTS
         trace_every = case.output.trace_interval
-        t_list, x_list = [], []
+        t_list, x_list, xv_list = [], [], []
+        m_fluid = float(self.particles.mass[self.particles.kind == 0].sum())
+        to_column = 1.0 / (case.fluid.density * scene.area)
         wall0 = time.perf_counter()
         reason = "end_time"
         with RunWriter(output, self.parameters, case.text, self.particles.kind, self.particles.mass) as w:
@@ -153,8 +160,9 @@ class ChannelSimulation:
             while True:
                 t = solver.t
                 if t >= next_trace - 1e-15:
-                    t_list.append(t)
+                    t_list.append(t + scene.t0)
                     x_list.append(scene.front)
+                    xv_list.append((m_fluid - scene.inlet.mass) * to_column)
                     next_trace = t + trace_every
                 reached = scene.front >= x_stop
                 done = reached or t >= t_stop * (1 - 1e-12)
@@ -173,14 +181,16 @@ class ChannelSimulation:
                 dt = solver.step()
                 if progress is not None:
                     progress(solver.t, dt, solver.steps)
-            if t_list[-1] != solver.t:
-                t_list.append(solver.t)
+            if t_list[-1] != solver.t + scene.t0:
+                t_list.append(solver.t + scene.t0)
                 x_list.append(scene.front)
+                xv_list.append((m_fluid - scene.inlet.mass) * to_column)
             wall = time.perf_counter() - wall0
             g = case.geometry
             run = RunFile(np.array(t_list), np.array(x_list), g.height, g.width, g.pressure, g.tubes,
                           case.fluid.contract(), case.generator, __version__)
             write_contract(w.file, run)
+            w.file.create_dataset("trace/x_volume_m", data=np.array(xv_list))
             w.file.attrs.update({"wall_time_s": wall, "steps": solver.steps, "end_reason": reason,
                                  "detached_particles_max": scene.detached_max,
                                  "neighbour_builds": solver.grid.builds})

@@ -11,15 +11,21 @@ along the channel (inlet at x = 0), y across the height, z across the width (3D 
 Upstream of x = 0 a buffer of fluid with the channel's cross-section and free-slip walls
 carries the pressure inlet of :mod:`sph.inlet` (p_in = ΔP + p_c − ΔP_tube(Q)); downstream the
 channel walls are no-slip (Adami). Walls are WALL_LAYERS of wall particles; a fluid particle
-outside the channel's cross-section stops the run (sph.integrator: "leaked through a wall").
+past the first layer of wall particles (half a spacing beyond the wall surface) stops the run
+(sph.integrator: "leaked through a wall"). Free-surface particles at the contact line touch
+the wall surface, so the surface itself would flag them.
 The meniscus is not resolved (no surface tension or wetting in the particles): the
 capillary pressure p_c = 2γ cos θ (1/b + 1/w) enters the inlet pressure instead, and the
 front is a free surface at zero gauge pressure. The front's leading edge is recorded every
-step (sph.front).
+step (sph.front). Contact-line particles are kept out of the walls by a short-range guard of
+the wall planes (sph.contact).
 
-Start: the buffer is filled at rest (no tube) or moving at the lumped velocity U(0) (with a
-tube: the column's quasi-steady state, so that p_in starts near its lumped value of zero
-instead of the full ΔP). The buffer's length is the length the run will fill plus a margin.
+Start: the column is in the lumped model's quasi-steady state at x0 (``start_position``):
+the buffer moves as a plug at the lumped U(x0) and the channel is prefilled to x0 with the
+slit profile of the fluid (power law n) at that U, so that p_in starts at its lumped value
+instead of the full ΔP. With a tube x0 defaults to 0; without one U(0) is infinite and x0
+defaults to 15 % of the end position. The trace's clock is the lumped model's: it starts at
+t0 = t_lumped(x0), the time the lumped front takes to reach x0. The buffer's length is the length the run will fill plus a margin.
 """
 from __future__ import annotations
 
@@ -30,6 +36,7 @@ import numpy as np
 from frontrheo.theory import capillary_pressure
 
 from .. import lumped
+from ..contact import ContactLineSlip, WallGuard
 from ..front import LeadingEdge
 from ..inlet import PressureInlet
 from ..materials import Fluid
@@ -40,10 +47,22 @@ from .base import WALL_LAYERS, Domain, Scene
 BUFFER_MARGIN_SUPPORTS = 8
 #: default clip of the power law's shear rate, relative to the lumped γ̇_a range of the run
 SHEAR_RATE_CLIP = (0.05, 100.0)
+#: surface-indicator threshold below which fluid particles may carry tension (None: clamp all)
+BULK_TENSION = 0.1
+#: start position of a run without a tube, as a fraction of its end position
+START_FRACTION = 0.15
+#: share of the buffer's (artificial) inertia supplied by the inlet body force (sph.inlet)
+INERTIA_COMPENSATION = 0.9
+#: free slip at the contact line (sph.contact.ContactLineSlip)
+CONTACT_SLIP = True
 
 
 def _ceil_to(value: float, step: float) -> float:
     return math.ceil(value / step - 1e-9) * step
+
+
+def _round_to(value: float, step: float) -> float:
+    return round(value / step) * step
 
 
 class Channel(Scene):
@@ -68,14 +87,19 @@ class Channel(Scene):
             x_t = float(self.lumped_front(case.end_time))
             x_end = x_t if x_end is None else min(x_end, x_t)
         self.x_end = min(x_end, self.length)
+        x0 = case.start_position
+        if x0 is None:
+            x0 = 0.0 if g.tubes else START_FRACTION * self.x_end
+        self.x0 = _round_to(x0, ds)
+        self.t0 = float(self.lumped_time(self.x0))  # trace time of the start
         self.t_end = float(self.lumped_time(self.x_end))
         if case.end_time is not None:
             self.t_end = min(self.t_end, case.end_time)
-        self.buffer = _ceil_to(self.x_end * 1.02 + BUFFER_MARGIN_SUPPORTS * 2 * self.h, ds)
+        self.buffer = _ceil_to((self.x_end - self.x0) * 1.02 + BUFFER_MARGIN_SUPPORTS * 2 * self.h, ds)
         self.tail = _ceil_to(2 * self.h, ds)  # walls behind the buffer's back face
-        self.u0 = 0.0 if not g.tubes else float(lumped.velocity(0.0, self.drive, self.K, self.n,
-                                                                   self.channel, g.tubes, self.slice))
-        self.u_peak, _ = lumped.inertial_peak(self.drive, self.K, self.n, self.channel, g.tubes, self.slice,
+        self.u0 = 0.0 if not g.tubes and self.x0 == 0 else float(lumped.velocity(
+            self.x0, self.drive, self.K, self.n, self.channel, g.tubes, self.slice))
+        self.u_peak, _ = (self.u0, 0.0) if self.u0 > 0 else lumped.inertial_peak(self.drive, self.K, self.n, self.channel, g.tubes, self.slice,
                                               fl.density, self.buffer, self.x_end)
         self.u_end = float(lumped.velocity(self.x_end, self.drive, self.K, self.n, self.channel, g.tubes,
                                            self.slice))
@@ -119,6 +143,12 @@ class Channel(Scene):
         cross = self._cross()
         fluid = self.fluid_block((-self.buffer,) + (0.0,) * len(cross), (0.0,) + cross)
         fluid.v[:, 0] = self.u0
+        if self.x0 > 0:  # prefilled channel with the slit profile of the fluid at U(x0)
+            filled = self.fluid_block((0.0,) + (0.0,) * len(cross), (self.x0,) + cross)
+            b, n = self.case.geometry.height, self.n
+            eta = np.abs(2.0 * filled.x[:, 1] / b - 1.0)
+            filled.v[:, 0] = self.u0 * (2 * n + 1) / (n + 1) * (1.0 - eta ** ((n + 1) / n))
+            fluid = ParticleSet.concatenate(fluid, filled)
         walls = self.wall_shell((-self.buffer - self.tail,) + (0.0,) * len(cross), (self.length,) + cross,
                                 open_axes=((0, -1), (0, 1)))
         return ParticleSet.concatenate(fluid, walls)
@@ -130,8 +160,8 @@ class Channel(Scene):
         return Domain(lower=(x_lo,) + (-t,) * len(cross),
                       upper=(self.length + 4 * self.h,) + tuple(c + t for c in cross),
                       periodic=(False,) * self.dim,
-                      region_lower=(x_lo,) + (0.0,) * len(cross),
-                      region_upper=(self.length + 2 * self.h,) + cross)
+                      region_lower=(x_lo,) + (-0.5 * self.spacing,) * len(cross),
+                      region_upper=(self.length + 2 * self.h,) + tuple(c + 0.5 * self.spacing for c in cross))
 
     def reference_velocity(self, surface_tension: float = 0.0) -> float:
         return self.u_peak
@@ -144,18 +174,32 @@ class Channel(Scene):
 
     # ------------------------------------------------------------------ solver hooks
     def attach(self, solver) -> None:
-        self.inlet = PressureInlet(solver.f, self.drive, self.tube_drop, self.area, self.spacing)
-        self.edge = LeadingEdge(solver.f, self.spacing, self.length + 4 * self.h)
+        self.inlet = PressureInlet(solver.f, self.drive, self.tube_drop, self.area, self.spacing,
+                                   compensation=INERTIA_COMPENSATION)
+        self.edge = LeadingEdge(solver.f, self.spacing, self.length + 4 * self.h, self._cross())
+        self.edge.contact_line = 0.0
+        self.guard = WallGuard(solver.f, self.spacing, self._cross(), max(self.u_peak, 1e-3))
+        self.slip = (ContactLineSlip(solver.f, solver.grid, solver.kernel, reach=2 * self.h)
+                     if CONTACT_SLIP else None)
         if self.n != 1.0:
             from ..viscosity import PowerLaw
 
             solver.viscosity = PowerLaw(solver.f, solver.grid, solver.kernel, self.K, self.n,
                                         *self.shear_rate_range, self.spacing)
-        solver.hooks.append(lambda s: self.inlet.free_slip())
+        solver.hooks.append(self._before_forces)
         solver.post_force_hooks.append(self._after_forces)
 
+    def _before_forces(self, solver) -> None:
+        if BULK_TENSION is not None:
+            self.inlet.bulk_tension(solver.eos.B, solver.eos.rho0, BULK_TENSION)
+            solver.walls.apply()
+        self.inlet.free_slip()
+        if self.slip is not None:
+            self.slip.apply(self.edge.contact_line)
+
     def _after_forces(self, solver) -> None:
-        self.inlet.push()
+        self.inlet.push(solver.t)
+        self.guard.apply()
         self.front, self.detached = self.edge.compute()
         self.detached_max = max(self.detached_max, self.detached)
         self._sums[0] += self.inlet.p_in
@@ -173,6 +217,9 @@ class Channel(Scene):
         mu = self.K * max(6.0 * abs(U) / g.height, 1e-12) ** (self.n - 1.0)
         row = {
             "front_m": self.front, "detached_particles": float(self.detached),
+            "contact_line_m": self.edge.contact_line,
+            "guard_particles": float(self.guard.count()),
+            "slip_wall_particles": float(self.slip.count()) if self.slip is not None else 0.0,
             "inlet_pressure_Pa": inlet.p_in, "inlet_pressure_mean_Pa": s[0] / s[2] if s[2] else math.nan,
             "inlet_probe_mean_Pa": s[1] / s[3] if s[3] else math.nan, "inlet_probe_Pa": inlet.p_probe,
             "inlet_acceleration_m_per_s2": inlet.a_in, "tube_drop_Pa": self.tube_drop(U),
