@@ -9,9 +9,11 @@ Keys ([droplet] table):
 
 Diagnostics (one row per call):
     radius_m                equivalent radius R = (V/π)^½ or (3V/4π)^⅓ of the fluid volume N m/ρ0
-    interior_pressure_Pa    ⟨p_i + P_v,i⟩ over particles within R/2 of the centre of mass, with
-                            P_v,i = ρ_i Σ_j r_ij·F_ij / (2 d m_i) the pair-force virial (the
-                            mechanical pressure, sph.pair_potential)
+    interior_pressure_Pa    mechanical pressure ⟨ρ_i Σ_j r_ij·F_ij / (2 d m_i)⟩ over particles
+                            within R/2 of the centre of mass, F_ij every conservative pair force
+                            (SPH pressure, pair potential, anti-clumping; sph.solver)
+    interior_sph_pressure_Pa   ⟨p_i⟩ over the same particles (the EOS pressure alone: it carries
+                            the bulk cohesion −P_coh as well as the Laplace pressure)
     surface_tension_N_per_m Laplace (thesis §4.2): γ = R ΔP (2D), γ = R ΔP / 2 (3D), ΔP the
                             interior pressure (the ambient pressure is zero)
     deformation             (I_xx − I_yy)/(I_xx + I_yy) (2D) or (I_zz − (I_xx+I_yy)/2)/tr I (3D),
