@@ -228,7 +228,7 @@ def main(argv=None):
     out = Path(args.out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
     (out / "runs").mkdir(parents=True, exist_ok=True)
-    results = []
+    results, failures = [], []
     for name, kind, keys in plan(args.quick, args.spacing, args.only):
         case = out / "cases" / f"{name}.toml"
         case.write_text(case_text(name, **keys))
@@ -236,7 +236,12 @@ def main(argv=None):
         lumped_case.write_text(case_text(name + " (lumped)", **{**keys, "model": "lumped"}))
         run_h5, lumped_h5 = out / "runs" / f"{name}.h5", out / "runs" / f"{name}_lumped.h5"
         _sph("run", str(lumped_case), "-o", str(lumped_h5), "--quiet")
-        wall = _sph("run", str(case), "-o", str(run_h5), "--quiet")
+        try:
+            wall = _sph("run", str(case), "-o", str(run_h5), "--quiet")
+        except RuntimeError as exc:  # a failed run is a result too: recorded, not hidden
+            print(f"{name}: FAILED: {exc}", flush=True)
+            failures.append({"run": name, "error": str(exc)})
+            continue
         video = not args.no_video
         if video:
             _render(run_h5, out / "runs" / f"{name}.avi", args.quick)
@@ -265,12 +270,13 @@ def main(argv=None):
         q, m = _quality(r3.x_m[inside], np.interp(r3.t_s[inside], r2.t_s, r2.x_m))
         notes.append({"pair": "sph3d vs sph2d (leading edge)", "r_squared": q, "mse_mm2": m})
     figures(out, results)
-    (out / "summary.json").write_text(json.dumps({"runs": table.to_dict(orient="records"), "pairs": notes},
+    (out / "summary.json").write_text(json.dumps({"runs": table.to_dict(orient="records"), "pairs": notes,
+                                                  "failures": failures},
                                                  indent=1, default=lambda v: None if v != v else float(v)))
     print(table.to_string())
-    for nrow in notes:
+    for nrow in notes + failures:
         print(nrow)
-    return 0
+    return 1 if failures else 0
 
 
 def _volume_copy(run_h5):

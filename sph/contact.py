@@ -4,19 +4,21 @@ The Adami wall (sph.walls) holds the fluid by the pressure it extrapolates from 
 moving contact line of a front without resolved surface tension, fluid particles have a
 summation-density deficit (missing neighbours), so their pressure — and the wall's — is
 clamped at zero (sph.eos, free surface) and nothing stops them drifting into the wall. Fluid
-particles closer than d0 = ``reach`` · ds to a wall plane (the lattice puts the first row at
-ds/2, beyond reach) get a normal acceleration away from it,
+particles closer than d0 = ds/2 to a wall plane (where the lattice puts the first row, so a
+row at rest feels nothing) get a normal acceleration away from it,
 
-    a_n = A (1 − d/d0)²,    A = 50 U² / d0,
+    a_n = A (1 − d/d0)²,    A = 200 U² / d0,
 
-whose work over d0 (A d0/3) stops a particle arriving at 4 times the reference speed U. It
+whose work over d0 (A d0/3) stops a particle arriving at 8 times the reference speed U. It
 acts on a handful of contact-line particles; the count is reported (``guard_particles``).
 """
 import taichi as ti
 
 from .particles import ParticleType
 
-REACH = 0.35
+REACH = 0.5
+#: guard strength in units of U²/d0
+STRENGTH = 200.0
 
 
 @ti.data_oriented
@@ -27,7 +29,7 @@ class WallGuard:
         self.f = fields
         self.dim = fields.dim
         self.d0 = REACH * float(spacing)
-        self.A = 50.0 * float(speed) ** 2 / self.d0
+        self.A = STRENGTH * float(speed) ** 2 / self.d0
         self.upper = ti.Vector([0.0] + [float(c) for c in cross])
         self.active = ti.field(float, ())
 
