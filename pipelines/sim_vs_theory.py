@@ -224,6 +224,7 @@ def main(argv=None):
     ap.add_argument("--spacing", default="15um")
     ap.add_argument("--only", choices=("water", "power-law", "3d"))
     ap.add_argument("--no-video", action="store_true", help="skip rendering and the image pipeline")
+    ap.add_argument("--resume", action="store_true", help="reuse the run files already in OUT/runs")
     args = ap.parse_args(argv)
     out = Path(args.out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
@@ -237,7 +238,13 @@ def main(argv=None):
         run_h5, lumped_h5 = out / "runs" / f"{name}.h5", out / "runs" / f"{name}_lumped.h5"
         _sph("run", str(lumped_case), "-o", str(lumped_h5), "--quiet")
         try:
-            wall = _sph("run", str(case), "-o", str(run_h5), "--quiet")
+            if args.resume and run_h5.is_file():
+                import h5py
+
+                with h5py.File(run_h5, "r") as f:
+                    wall = float(f.attrs["wall_time_s"])
+            else:
+                wall = _sph("run", str(case), "-o", str(run_h5), "--quiet")
         except RuntimeError as exc:  # a failed run is a result too: recorded, not hidden
             print(f"{name}: FAILED: {exc}", flush=True)
             failures.append({"run": name, "error": str(exc)})

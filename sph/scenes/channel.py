@@ -51,6 +51,8 @@ SHEAR_RATE_CLIP = (0.05, 100.0)
 BULK_TENSION = 0.1
 #: start position of a run without a tube, as a fraction of its end position
 START_FRACTION = 0.15
+#: the channel's end is open: liquid may leave it (up to this far) without counting as a leak [m]
+OUTLET_REACH = 0.1
 #: share of the buffer's (artificial) inertia supplied by the inlet body force (sph.inlet)
 INERTIA_COMPENSATION = 0.9
 #: free slip at the contact line (sph.contact.ContactLineSlip)
@@ -161,7 +163,7 @@ class Channel(Scene):
                       upper=(self.length + 4 * self.h,) + tuple(c + t for c in cross),
                       periodic=(False,) * self.dim,
                       region_lower=(x_lo,) + (-0.5 * self.spacing,) * len(cross),
-                      region_upper=(self.length + 2 * self.h,) + tuple(c + 0.5 * self.spacing for c in cross))
+                      region_upper=(self.length + OUTLET_REACH,) + tuple(c + 0.5 * self.spacing for c in cross))
 
     def reference_velocity(self, surface_tension: float = 0.0) -> float:
         return self.u_peak
