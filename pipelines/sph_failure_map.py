@@ -1,0 +1,222 @@
+"""Failure map of the channel scene (sph2d): inlet pressure × spacing × time-step factor.
+
+The water case of ``sph/cases/channel/water_300um.toml`` (300 µm × 1 mm channel, 2 cm ×
+250 µm tube, θ = 70°), cut to a short fill (:data:`FILL`), is run at every inlet pressure of
+:data:`PRESSURES` for each (spacing, acoustic Courant number ``cfl``) row of :data:`ROWS`,
+one ``nice``-d ``sph`` process per point (:func:`sph_speed_accuracy.run_point`). A row is
+scanned from benign to harsh pressure and stops after :data:`STOP_AFTER` failures in a row
+(points beyond are "not run"). Each point is classified, first match wins:
+
+* ``blowup`` — non-finite velocities, a neighbour-grid overflow, a crashed process;
+* ``leak``   — the solver's wall-leak stop (a fluid particle left the fluid region: past
+  the first layer of wall particles);
+* ``dt``     — Δt collapse: Δt below 1 % of the first Δt, or no end within 5× the expected
+  step count (or the wall-time limit, ``timeout``);
+* ``stall``  — the front did not reach the end position within 3× the lumped time;
+* ``density``— the run finished but the mean bulk density error ⟨|ρ/ρ0 − 1|⟩ passed 1 %
+  in some diagnostics row (sph.diagnostics; the particle-wise maximum is reported too);
+* ``ok``     — none of these.
+
+The x(t) RMS error against the lumped curve is reported for every finished point. The
+edge of a row is the last passing pressure before the first failure. The margin of the
+shipped defaults (``water_300um.toml``: its spacing and pressure, cfl 0.25) is stated in
+pressure (edge / default at the default spacing and cfl), in spacing (coarsest and finest
+passing spacing at the default pressure) and in cfl. Writes ``sph_failure_map.csv``
+(every point), ``sph_failure_edges.csv`` (one row per spacing × cfl), ``sph_failure_margin.json``
+and ``sph_failure_map.png``.
+
+    python pipelines/sph_failure_map.py [--quick] [--out results/bench] [--timeout 600]
+
+``--quick`` (a smoke test, ~30 s): two points at 30 µm (300 Pa at cfl 0.25, 1 MPa at cfl 1).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sph_speed_accuracy import BASE_2D, CSV_COLUMNS, ROOT, derived_case, machine, measure_point  # noqa: E402
+
+FILL = ("1mm", "1.5mm")  # end_position, channel length
+#: inlet gauge pressures ΔP [Pa], benign to harsh
+PRESSURES = (300.0, 1e3, 1e4, 1e5, 1e6, 1e7)
+#: (spacing [µm], cfl) rows of the map
+ROWS = ((75.0, 0.25), (50.0, 0.25), (30.0, 0.25), (20.0, 0.25), (15.0, 0.25), (30.0, 0.5), (15.0, 0.5),
+        (30.0, 1.0), (15.0, 1.0))
+QUICK_POINTS = ((30.0, 0.25, 300.0), (30.0, 1.0, 1e6))
+#: mean bulk density error above which a finished run fails
+DENSITY_LIMIT = 0.01
+#: consecutive failures after which a row's scan stops
+STOP_AFTER = 2
+DEFAULT_CFL = 0.25
+
+STATUS_COLORS = {"ok": "tab:green", "density": "gold", "stall": "tab:purple", "dt": "tab:orange",
+                 "leak": "tab:red", "blowup": "black", "timeout": "tab:brown"}
+
+
+def defaults() -> dict:
+    """The shipped defaults: spacing [µm] and pressure [Pa] of water_300um.toml, cfl."""
+    from frontrheo.units import parse_quantity
+
+    data = tomllib.loads(BASE_2D.read_text())
+    return {"spacing_um": round(parse_quantity(data["spacing"], "length") * 1e6, 6),
+            "pressure_Pa": parse_quantity(data["channel"]["pressure"], "pressure"),
+            "cfl": float(data.get("solver", {}).get("cfl", DEFAULT_CFL))}
+
+
+def classify(row: dict) -> str:
+    """The point's status with the density criterion applied to finished runs."""
+    if row["status"] == "ok" and row["density_error_mean_max"] > DENSITY_LIMIT:
+        return "density"
+    return row["status"]
+
+
+def point(ds: float, cfl: float, p: float, workdir: Path, timeout: float) -> dict:
+    name = f"ds{ds:g}um_cfl{cfl:g}_p{p:g}Pa"
+    data = derived_case(BASE_2D, model="sph2d", spacing=f"{ds:g}um", end_position=FILL[0],
+                        channel__length=FILL[1], channel__pressure=f"{p:g}Pa", solver__cfl=cfl)
+    row = measure_point(name, data, workdir, timeout, model="sph2d", spacing_um=ds, pressure_Pa=p, cfl=cfl)
+    row["status"] = classify(row)
+    print(f"{name}: {row['status']} ({row['steps']} steps, {row['process_wall_s']:.3g} s, "
+          f"⟨|Δρ|⟩max {row['density_error_mean_max']:.3g}, RMS {row['rms_um']:.3g} µm) {row['error']}", flush=True)
+    return row
+
+
+def sweep(quick: bool, workdir: Path, timeout: float) -> pd.DataFrame:
+    rows = []
+    if quick:
+        for ds, cfl, p in QUICK_POINTS:
+            rows.append(point(ds, cfl, p, workdir, timeout))
+    else:
+        for ds, cfl in ROWS:
+            failures = 0
+            for p in PRESSURES:
+                if failures >= STOP_AFTER:
+                    rows.append({**{c: math.nan for c in CSV_COLUMNS}, "point": f"ds{ds:g}um_cfl{cfl:g}_p{p:g}Pa",
+                                 "model": "sph2d", "spacing_um": ds, "pressure_Pa": p, "cfl": cfl,
+                                 "status": "not run", "error": f"{STOP_AFTER} failures at lower pressure"})
+                    continue
+                r = point(ds, cfl, p, workdir, timeout)
+                failures = failures + 1 if r["status"] != "ok" else 0
+                rows.append(r)
+    return pd.DataFrame(rows, columns=list(CSV_COLUMNS))
+
+
+def edges(table: pd.DataFrame) -> pd.DataFrame:
+    """Per (spacing, cfl): the last passing pressure before the first failure, and that failure."""
+    out = []
+    for (ds, cfl), g in table.groupby(["spacing_um", "cfl"], sort=False):
+        g = g[g["status"] != "not run"].sort_values("pressure_Pa")
+        bad = g[g["status"] != "ok"]
+        first = bad.iloc[0] if len(bad) else None
+        passing = g[(g["status"] == "ok") & (g["pressure_Pa"] < (first["pressure_Pa"] if first is not None else math.inf))]
+        out.append({"spacing_um": ds, "cfl": cfl, "edge_pressure_Pa": passing["pressure_Pa"].max() if len(passing) else math.nan,
+                    "first_failure_Pa": math.nan if first is None else first["pressure_Pa"],
+                    "first_failure": "none up to the largest pressure" if first is None else first["status"],
+                    "largest_tested_Pa": g["pressure_Pa"].max()})
+    return pd.DataFrame(out)
+
+
+def margin(table: pd.DataFrame, edge: pd.DataFrame, d: dict) -> dict:
+    """Where the shipped defaults sit against the measured edges."""
+    at = edge[(edge["spacing_um"] == d["spacing_um"]) & (edge["cfl"] == d["cfl"])]
+    m = {"defaults": d}
+    if len(at):
+        e = at.iloc[0]
+        m["pressure_edge_Pa"] = e["edge_pressure_Pa"]
+        m["pressure_edge_is_bound"] = bool(e["first_failure"].startswith("none"))
+        m["pressure_margin_factor"] = e["edge_pressure_Pa"] / d["pressure_Pa"]
+        m["first_failure_at_default_spacing"] = f"{e['first_failure']} at {e['first_failure_Pa']:g} Pa"
+    at_p = table[(table["pressure_Pa"] == d["pressure_Pa"]) & (table["cfl"] == d["cfl"])]
+    ok = at_p[at_p["status"] == "ok"]["spacing_um"]
+    m["spacings_tested_um"] = sorted(at_p["spacing_um"].unique().tolist())
+    m["spacings_passing_um"] = sorted(ok.tolist())
+    m["coarsest_passing_spacing_um"] = float(ok.max()) if len(ok) else math.nan
+    m["spacing_margin_factor"] = float(ok.max() / d["spacing_um"]) if len(ok) else math.nan
+    at_c = table[(table["pressure_Pa"] == d["pressure_Pa"]) & (table["spacing_um"] == d["spacing_um"])]
+    okc = at_c[at_c["status"] == "ok"]["cfl"]
+    m["cfl_passing"] = sorted(okc.tolist())
+    m["cfl_margin_factor"] = float(okc.max() / d["cfl"]) if len(okc) else math.nan
+    return m
+
+
+def plot(table: pd.DataFrame, d: dict, path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cfls = sorted(table["cfl"].unique())
+    fig, axes = plt.subplots(1, len(cfls), figsize=(4.2 * len(cfls), 4), squeeze=False, sharey=True)
+    for ax, cfl in zip(axes[0], cfls):
+        g = table[table["cfl"] == cfl]
+        for status, color in STATUS_COLORS.items():
+            s = g[g["status"] == status]
+            if len(s):
+                ax.scatter(s["pressure_Pa"], s["spacing_um"], s=160, marker="s", color=color, label=status,
+                           edgecolor="k")
+        s = g[g["status"] == "not run"]
+        if len(s):
+            ax.scatter(s["pressure_Pa"], s["spacing_um"], s=160, marker="s", facecolor="none", edgecolor="grey",
+                       label="not run")
+        for r in g.itertuples():
+            if np.isfinite(r.rms_um):
+                ax.annotate(f"{r.rms_um:.0f}", (r.pressure_Pa, r.spacing_um), fontsize=6, ha="center",
+                            va="center", xytext=(0, -14), textcoords="offset points")
+        if cfl == d["cfl"]:
+            ax.scatter([d["pressure_Pa"]], [d["spacing_um"]], marker="*", s=220, color="white", edgecolor="k",
+                       zorder=4, label="shipped default")
+        ax.set(xscale="log", xlabel="inlet pressure ΔP [Pa]", title=f"cfl = {cfl:g}")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].set_ylabel("particle spacing [µm] (label: x(t) RMS vs lumped, µm)")
+    handles = {}
+    for ax in axes[0]:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    axes[0][-1].legend(handles.values(), handles.keys(), fontsize=7, loc="upper left")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="smoke test: two points at 30 µm")
+    ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
+    ap.add_argument("--timeout", type=float, default=600.0, help="wall-time limit of one point [s]")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table = sweep(args.quick, out / "sph_failure_map_runs", args.timeout)
+    table.to_csv(out / "sph_failure_map.csv", index=False, float_format="%.6g")
+    edge = edges(table)
+    edge.to_csv(out / "sph_failure_edges.csv", index=False, float_format="%.6g")
+    d = defaults()
+    m = margin(table, edge, d)
+    where = machine()
+    m["machine"] = where
+    (out / "sph_failure_margin.json").write_text(json.dumps(m, indent=1, default=float))
+    plot(table, d, out / "sph_failure_map.png",
+         f"channel scene sph2d, water 300 µm × 1 mm, fill to {FILL[0]} — {where}")
+    print(table[["point", "status", "steps", "process_wall_s", "density_error_mean_max", "density_error_max_max",
+                 "rms_um", "error"]].to_string(index=False, float_format="%.4g"))
+    print(edge.to_string(index=False))
+    print(json.dumps(m, indent=1, default=float))
+    print(f"written {out}/sph_failure_map.csv, sph_failure_edges.csv, sph_failure_margin.json, sph_failure_map.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
