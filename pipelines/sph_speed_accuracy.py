@@ -8,16 +8,17 @@ with ``model = "lumped"``, ``sph2d`` at the spacings of :data:`SPACINGS_2D` and 
 
 * particles (fluid + wall), steps, wall time of the solver loop and of the whole process [s]
   (Taichi start-up and kernel compilation included);
-* the front x(t) (leading edge, run.h5 ``/trace``) against the lumped curve of the same
+* the front x(t) (leading edge, run.h5 ``/trace``; and the volume front ``/trace/x_volume_m``) against the lumped curve of the same
   fidelity (sph.lumped: f = 1 for the 2-D slice, f(α) in 3D, the case's tube and p_c):
   RMS error [µm] and R² over every trace sample, and the same for the volume front;
 * η from the trace through :func:`frontrheo.analysis.analyze_trace` (frontrheo.compare's
   setup: a "sph-2d" slice is analysed as an infinitely wide channel) and its error
-  against the case's 1 mPa·s [%].
+  against the case's 1 mPa·s [%], from the leading edge and from the volume front.
 
 The lumped point is compared with its own curve (zero error by construction, a check of the
-pipeline). Writes ``sph_speed_accuracy.csv`` (every point) and ``sph_speed_accuracy.png``
-(x(t) RMS error and |η error| against solver wall time, Pareto front marked).
+pipeline), so it is left out of the Pareto front, which is that of the SPH points. Writes ``sph_speed_accuracy.csv`` (every point) and ``sph_speed_accuracy.png``
+(x(t) RMS error and |η error| against solver wall time; filled: leading edge, hollow: volume
+front; the SPH points' Pareto front of the leading edge marked).
 
     python pipelines/sph_speed_accuracy.py [--quick] [--out results/bench] [--timeout 900]
 
@@ -31,6 +32,7 @@ import math
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 try:
@@ -51,7 +53,7 @@ BASE_3D = CASES / "water_300um_3d.toml"
 #: fill length of every point (end_position, channel length)
 END = ("2mm", "2.5mm")
 QUICK_END = ("1mm", "1.5mm")
-SPACINGS_2D = ("30um", "20um", "15um", "10um")
+SPACINGS_2D = ("30um", "20um", "15um", "10um", "7.5um")
 SPACINGS_3D = ("50um",)
 QUICK_SPACINGS_2D = ("30um",)
 #: η of the base cases [Pa·s]
@@ -64,7 +66,7 @@ DT_COLLAPSE = 0.01
 CSV_COLUMNS = ("point", "model", "spacing_um", "pressure_Pa", "cfl", "status", "error", "n_fluid", "n_wall",
                "n_particles", "steps", "solver_wall_s", "process_wall_s", "dt_first_s", "dt_min_s",
                "t_end_s", "x_end_mm", "rms_um", "r2", "rms_volume_um", "r2_volume", "eta_mPa_s",
-               "eta_err_pct", "density_error_mean_max", "density_error_max_p50", "density_error_max_max",
+               "eta_err_pct", "eta_volume_mPa_s", "eta_volume_err_pct", "density_error_mean_max", "density_error_max_p50", "density_error_max_max",
                "guard_particles_max", "end_reason")
 
 
@@ -199,12 +201,19 @@ def _quality(data, model) -> tuple[float, float]:
     return math.sqrt(ss / len(data)), 1.0 - ss / float(np.sum((data - data.mean()) ** 2))
 
 
+def _eta(trace, setup) -> float:
+    """η [Pa·s] of :func:`frontrheo.analysis.analyze_trace`'s Newtonian fit (NaN: none)."""
+    from frontrheo.analysis import analyze_trace, trace_summary
+
+    eta = trace_summary(analyze_trace(trace, setup)).get("eta_Pa_s")
+    return math.nan if eta is None else float(eta)
+
+
 def score(run_h5: str) -> dict:
     """Accuracy and diagnostics of a finished run: x(t) against the lumped curve of its
     fidelity, η from frontrheo, density error and Δt from /diagnostics."""
     import h5py
 
-    from frontrheo.analysis import analyze_trace, trace_summary
     from frontrheo.compare import analysis_setup
     from frontrheo.runfile import read_run
     from sph import lumped
@@ -220,12 +229,13 @@ def score(run_h5: str) -> dict:
                          run.generator == "sph-2d")
     rms, r2 = _quality(run.x_m, x_ref)
     rms_v, r2_v = _quality(xv, x_ref) if xv is not None else (math.nan, math.nan)
-    est = trace_summary(analyze_trace(run.trace(), analysis_setup(run)))
-    eta = est.get("eta_Pa_s")
+    setup = analysis_setup(run)
+    eta = _eta(run.trace(), setup)
+    eta_v = _eta(replace(run.trace(), x=xv), setup) if xv is not None else math.nan
     row = {"t_end_s": float(run.t_s[-1]), "x_end_mm": float(run.x_m[-1]) * 1e3, "rms_um": rms * 1e6, "r2": r2,
            "rms_volume_um": rms_v * 1e6, "r2_volume": r2_v,
-           "eta_mPa_s": math.nan if eta is None else eta * 1e3,
-           "eta_err_pct": math.nan if eta is None else (eta / ETA_TRUE - 1.0) * 100.0,
+           "eta_mPa_s": eta * 1e3, "eta_err_pct": (eta / ETA_TRUE - 1.0) * 100.0,
+           "eta_volume_mPa_s": eta_v * 1e3, "eta_volume_err_pct": (eta_v / ETA_TRUE - 1.0) * 100.0,
            "solver_wall_s": float(a["wall_time_s"])}
     if diag is not None:
         dmax = diag["density_error_max"][np.isfinite(diag["density_error_max"])]
@@ -300,24 +310,30 @@ def plot(table: pd.DataFrame, path: Path, title: str) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     t = table.copy()
     t["eta_abs_err_pct"] = t["eta_err_pct"].abs()
-    for ax, col, label in ((axes[0], "rms_um", "x(t) RMS error vs lumped [µm]"),
-                           (axes[1], "eta_abs_err_pct", "|η error| [%]")):
+    t["eta_volume_abs_err_pct"] = t["eta_volume_err_pct"].abs()
+    for ax, col, vcol, label in ((axes[0], "rms_um", "rms_volume_um", "x(t) RMS error vs lumped [µm]"),
+                                 (axes[1], "eta_abs_err_pct", "eta_volume_abs_err_pct", "|η error| [%]")):
         ok = t[np.isfinite(t[col]) & np.isfinite(t["solver_wall_s"])]
         # zero error (the lumped point) drawn at a floor so that it shows on a log axis
-        floor = max(float(ok.loc[ok[col] > 0, col].min()) / 10, 1e-6) if (ok[col] > 0).any() else 1e-3
+        values = pd.concat([ok[col], ok[vcol]])
+        floor = float(values[values > 0].min()) / 10 if (values > 0).any() else 1e-3
         y = ok[col].clip(lower=floor)
         x = ok["solver_wall_s"].clip(lower=1e-4)
         for (_, r), xi, yi in zip(ok.iterrows(), x, y):
             ax.scatter(xi, yi, color=COLORS[r["model"]], s=40, zorder=3)
+            if np.isfinite(r[vcol]):
+                ax.scatter(xi, max(r[vcol], floor), facecolor="none", edgecolor=COLORS[r["model"]], s=40, zorder=3)
             lab = r["model"] if r["model"] == "lumped" else f"{r['model']} {r['spacing_um']:g} µm"
             ax.annotate(lab + (" (0)" if r[col] == 0 else ""), (xi, yi), fontsize=7, xytext=(4, 3),
                         textcoords="offset points")
-        front = pareto(x.to_numpy(), y.to_numpy())
+        front = pareto(x.to_numpy(), y.to_numpy()) & (ok["model"] != "lumped").to_numpy()
         order = np.argsort(x.to_numpy()[front])
         ax.step(x.to_numpy()[front][order], y.to_numpy()[front][order], where="post", color="k", lw=1, ls="--",
-                label="Pareto front")
+                label="Pareto front (leading edge)")
         ax.set(xscale="log", yscale="log", xlabel="solver wall time [s]", ylabel=label)
         ax.grid(True, which="both", alpha=0.3)
+    axes[0].scatter([], [], color="k", label="leading edge (run.h5 /trace)")
+    axes[0].scatter([], [], facecolor="none", edgecolor="k", label="volume front")
     for model, color in COLORS.items():
         axes[0].scatter([], [], color=color, label=model)
     axes[0].legend(fontsize=7)
@@ -351,14 +367,15 @@ def main(argv=None) -> int:
               f"R² {row['r2']:.5f}, η error {row['eta_err_pct']:.3g} % {row['error']}", flush=True)
         rows.append(row)
     table = pd.DataFrame(rows, columns=list(CSV_COLUMNS))
-    table["pareto"] = pareto(table["solver_wall_s"].to_numpy(float), table["rms_um"].to_numpy(float))
+    sph = (table["model"] != "lumped").to_numpy()
+    table["pareto"] = pareto(np.where(sph, table["solver_wall_s"], np.nan), table["rms_um"].to_numpy(float))
     table.to_csv(out / "sph_speed_accuracy.csv", index=False, float_format="%.6g")
     where = machine()
     end = QUICK_END[0] if args.quick else END[0]
     plot(table, out / "sph_speed_accuracy.png",
          f"channel scene, water 300 µm × 1 mm, 300 Pa, fill to {end} — {where}")
     print(table[["point", "status", "n_particles", "steps", "solver_wall_s", "process_wall_s", "rms_um", "r2",
-                 "rms_volume_um", "eta_err_pct", "pareto"]].to_string(index=False, float_format="%.4g"))
+                 "rms_volume_um", "eta_err_pct", "eta_volume_err_pct", "pareto"]].to_string(index=False, float_format="%.4g"))
     print(f"machine: {where}")
     print(f"written {out}/sph_speed_accuracy.csv, sph_speed_accuracy.png")
     return 0
