@@ -46,18 +46,20 @@ def main() -> None:
     configs = {"serial (--jobs 1)": ["--jobs", "1"], f"parallel ({os.cpu_count()} workers, default)": []}
     print(f"{n} recordings of {110 * k} frames, {os.cpu_count()} cores, "
           f"load average before: {os.getloadavg()[0]:.2f}")
-    for name, extra in configs.items():
-        times, work = [], []
-        for _ in range(args.repeat):
+    times: dict[str, list[float]] = {name: [] for name in configs}
+    work: dict[str, list[float]] = {name: [] for name in configs}
+    for _ in range(args.repeat):  # interleaved, so that a change of load hits both alike
+        for name, extra in configs.items():
             out = args.work / "out"
             shutil.rmtree(out, ignore_errors=True)
             started = time.perf_counter()
             subprocess.run([str(exe), "batch", str(videos), "-o", str(out), "--quiet", *extra], check=True)
-            times.append(time.perf_counter() - started)
-            work.append(float(pd.read_csv(out / "batch.csv")["seconds"].sum()))
-        best = times.index(min(times))
-        print(f"  {name:<32} best {times[best]:6.2f} s wall, work {work[best]:5.2f} s  "
-              f"(all: {', '.join(f'{t:.2f}' for t in times)})")
+            times[name].append(time.perf_counter() - started)
+            work[name].append(float(pd.read_csv(out / "batch.csv")["seconds"].sum()))
+    for name in configs:
+        best = times[name].index(min(times[name]))
+        print(f"  {name:<32} best {times[name][best]:6.2f} s wall, work {work[name][best]:5.2f} s  "
+              f"(all: {', '.join(f'{t:.2f}' for t in times[name])})")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
