@@ -2,8 +2,10 @@
 
 The water case of ``sph/cases/channel/water_300um.toml`` (300 µm × 1 mm channel, 2 cm ×
 250 µm tube, θ = 70°), cut to a short fill (:data:`FILL`), is run at every inlet pressure of
-:data:`PRESSURES` for each (spacing, acoustic Courant number ``cfl``) row of :data:`ROWS`,
-one ``nice``-d ``sph`` process per point (:func:`sph_speed_accuracy.run_point`). A row is
+:data:`PRESSURES` for each (spacing, acoustic Courant number ``cfl``, sound-speed rule) row
+of :data:`ROWS`: the scene's own c0 (it grows with ΔP), or c0 held at the value the scene picks
+at the default 300 Pa while ΔP rises (the thesis' fixed-c0 setting, pressures
+:data:`FIXED_C0_PRESSURES`); one ``nice``-d ``sph`` process per point (:func:`sph_speed_accuracy.run_point`). A row is
 scanned from benign to harsh pressure and stops after :data:`STOP_AFTER` failures in a row
 (points beyond are "not run"). Each point is classified, first match wins:
 
@@ -11,7 +13,8 @@ scanned from benign to harsh pressure and stops after :data:`STOP_AFTER` failure
 * ``leak``   — the solver's wall-leak stop (a fluid particle left the fluid region: past
   the first layer of wall particles);
 * ``dt``     — Δt collapse: Δt below 1 % of the first Δt, or no end within 5× the expected
-  step count (or the wall-time limit, ``timeout``);
+  step count;
+* ``timeout``— no result within the wall-time limit of a point (``--timeout``);
 * ``stall``  — the front did not reach the end position within 3× the lumped time;
 * ``density``— the run finished but the mean bulk density error ⟨|ρ/ρ0 − 1|⟩ passed 1 %
   in some diagnostics row (sph.diagnostics; the particle-wise maximum is reported too);
@@ -22,10 +25,10 @@ edge of a row is the last passing pressure before the first failure. The margin 
 shipped defaults (``water_300um.toml``: its spacing and pressure, cfl 0.25) is stated in
 pressure (edge / default at the default spacing and cfl), in spacing (coarsest and finest
 passing spacing at the default pressure) and in cfl. Writes ``sph_failure_map.csv``
-(every point), ``sph_failure_edges.csv`` (one row per spacing × cfl), ``sph_failure_margin.json``
-and ``sph_failure_map.png``.
+(every point), ``sph_failure_edges.csv`` (one row per spacing × cfl × c0 rule),
+``sph_failure_margin.json`` and ``sph_failure_map.png`` (one panel per cfl and c0 rule).
 
-    python pipelines/sph_failure_map.py [--quick] [--out results/bench] [--timeout 600]
+    python pipelines/sph_failure_map.py [--quick] [--out results/bench] [--timeout 600] [--resume]
 
 ``--quick`` (a smoke test, ~30 s): two points at 30 µm (300 Pa at cfl 0.25, 1 MPa at cfl 1).
 """
@@ -51,10 +54,16 @@ from sph_speed_accuracy import BASE_2D, CSV_COLUMNS, ROOT, derived_case, machine
 FILL = ("1mm", "1.5mm")  # end_position, channel length
 #: inlet gauge pressures ΔP [Pa], benign to harsh
 PRESSURES = (300.0, 1e3, 1e4, 1e5, 1e6, 1e7)
-#: (spacing [µm], cfl) rows of the map
-ROWS = ((75.0, 0.25), (50.0, 0.25), (30.0, 0.25), (20.0, 0.25), (15.0, 0.25), (30.0, 0.5), (15.0, 0.5),
-        (30.0, 1.0), (15.0, 1.0))
-QUICK_POINTS = ((30.0, 0.25, 300.0), (30.0, 1.0, 1e6))
+#: (spacing [µm], cfl, c0 rule) rows of the map: "scene" is the scene's own sound speed
+#: (sph.scenes.channel: c0 = max(10 U_peak, sqrt(100 p_max/ρ0)) of each pressure), "fixed" keeps
+#: the c0 it picks at the default pressure while ΔP rises (the thesis' setting)
+ROWS = ((30.0, 0.25, "scene"), (30.0, 0.25, "fixed"), (75.0, 0.25, "scene"), (50.0, 0.25, "scene"),
+        (30.0, 0.5, "scene"), (30.0, 1.0, "scene"), (20.0, 0.25, "scene"), (15.0, 0.25, "fixed"),
+        (15.0, 0.25, "scene"), (15.0, 0.5, "scene"), (15.0, 1.0, "scene"))
+#: pressures [Pa] of the fixed-c0 rows (finer: the edge is there)
+FIXED_C0_PRESSURES = (300.0, 450.0, 600.0, 1e3, 1.5e3, 3e3, 1e4)
+QUICK_POINTS = ((30.0, 0.25, "scene", 300.0), (30.0, 1.0, "scene", 1e6))
+MAP_COLUMNS = CSV_COLUMNS + ("c0_rule",)
 #: mean bulk density error above which a finished run fails
 DENSITY_LIMIT = 0.01
 #: consecutive failures after which a row's scan stops
@@ -82,46 +91,64 @@ def classify(row: dict) -> str:
     return row["status"]
 
 
-def point(ds: float, cfl: float, p: float, workdir: Path, timeout: float) -> dict:
-    name = f"ds{ds:g}um_cfl{cfl:g}_p{p:g}Pa"
-    data = derived_case(BASE_2D, model="sph2d", spacing=f"{ds:g}um", end_position=FILL[0],
-                        channel__length=FILL[1], channel__pressure=f"{p:g}Pa", solver__cfl=cfl)
-    row = measure_point(name, data, workdir, timeout, model="sph2d", spacing_um=ds, pressure_Pa=p, cfl=cfl)
+def _case(ds: float, cfl: float, p: float, c0: float | None = None) -> dict:
+    solver = {"cfl": cfl} if c0 is None else {"cfl": cfl, "sound_speed": f"{c0:.6g}m/s"}
+    return derived_case(BASE_2D, model="sph2d", spacing=f"{ds:g}um", end_position=FILL[0],
+                        channel__length=FILL[1], channel__pressure=f"{p:g}Pa",
+                        **{f"solver__{k}": v for k, v in solver.items()})
+
+
+def sound_speed(data: dict) -> float:
+    """c0 [m/s] the channel scene uses for the case ``data`` (its own rule unless given)."""
+    from sph.channel_case import parse_channel_case
+    from sph.scenes.channel import Channel
+
+    return float(Channel(parse_channel_case(data)).sound_speed())
+
+
+def point(ds: float, cfl: float, rule: str, p: float, workdir: Path, timeout: float, resume: bool) -> dict:
+    name = f"ds{ds:g}um_cfl{cfl:g}_c0{rule}_p{p:g}Pa"
+    default_p = defaults()["pressure_Pa"]
+    data = _case(ds, cfl, p, None if rule == "scene" else sound_speed(_case(ds, cfl, default_p)))
+    row = measure_point(name, data, workdir, timeout, resume, model="sph2d", spacing_um=ds, pressure_Pa=p,
+                        cfl=cfl, sound_speed_m_s=sound_speed(data))
     row["status"] = classify(row)
-    print(f"{name}: {row['status']} ({row['steps']} steps, {row['process_wall_s']:.3g} s, "
+    row["c0_rule"] = rule
+    print(f"{name}: {row['status']} ({row['steps']} steps, {row['process_wall_s']:.3g} s, c0 {row['sound_speed_m_s']:.3g} m/s, "
           f"⟨|Δρ|⟩max {row['density_error_mean_max']:.3g}, RMS {row['rms_um']:.3g} µm) {row['error']}", flush=True)
     return row
 
 
-def sweep(quick: bool, workdir: Path, timeout: float) -> pd.DataFrame:
+def sweep(quick: bool, workdir: Path, timeout: float, resume: bool = False) -> pd.DataFrame:
     rows = []
     if quick:
-        for ds, cfl, p in QUICK_POINTS:
-            rows.append(point(ds, cfl, p, workdir, timeout))
+        for ds, cfl, rule, p in QUICK_POINTS:
+            rows.append(point(ds, cfl, rule, p, workdir, timeout, resume))
     else:
-        for ds, cfl in ROWS:
+        for ds, cfl, rule in ROWS:
             failures = 0
-            for p in PRESSURES:
+            for p in PRESSURES if rule == "scene" else FIXED_C0_PRESSURES:
                 if failures >= STOP_AFTER:
-                    rows.append({**{c: math.nan for c in CSV_COLUMNS}, "point": f"ds{ds:g}um_cfl{cfl:g}_p{p:g}Pa",
-                                 "model": "sph2d", "spacing_um": ds, "pressure_Pa": p, "cfl": cfl,
-                                 "status": "not run", "error": f"{STOP_AFTER} failures at lower pressure"})
+                    rows.append({**{c: math.nan for c in MAP_COLUMNS}, "model": "sph2d", "spacing_um": ds,
+                                 "point": f"ds{ds:g}um_cfl{cfl:g}_c0{rule}_p{p:g}Pa", "pressure_Pa": p, "cfl": cfl,
+                                 "c0_rule": rule, "status": "not run",
+                                 "error": f"{STOP_AFTER} failures at lower pressure"})
                     continue
-                r = point(ds, cfl, p, workdir, timeout)
+                r = point(ds, cfl, rule, p, workdir, timeout, resume)
                 failures = failures + 1 if r["status"] != "ok" else 0
                 rows.append(r)
-    return pd.DataFrame(rows, columns=list(CSV_COLUMNS))
+    return pd.DataFrame(rows, columns=list(MAP_COLUMNS))
 
 
 def edges(table: pd.DataFrame) -> pd.DataFrame:
     """Per (spacing, cfl): the last passing pressure before the first failure, and that failure."""
     out = []
-    for (ds, cfl), g in table.groupby(["spacing_um", "cfl"], sort=False):
+    for (ds, cfl, rule), g in table.groupby(["spacing_um", "cfl", "c0_rule"], sort=False):
         g = g[g["status"] != "not run"].sort_values("pressure_Pa")
         bad = g[g["status"] != "ok"]
         first = bad.iloc[0] if len(bad) else None
         passing = g[(g["status"] == "ok") & (g["pressure_Pa"] < (first["pressure_Pa"] if first is not None else math.inf))]
-        out.append({"spacing_um": ds, "cfl": cfl, "edge_pressure_Pa": passing["pressure_Pa"].max() if len(passing) else math.nan,
+        out.append({"spacing_um": ds, "cfl": cfl, "c0_rule": rule, "edge_pressure_Pa": passing["pressure_Pa"].max() if len(passing) else math.nan,
                     "first_failure_Pa": math.nan if first is None else first["pressure_Pa"],
                     "first_failure": "none up to the largest pressure" if first is None else first["status"],
                     "largest_tested_Pa": g["pressure_Pa"].max()})
@@ -130,6 +157,7 @@ def edges(table: pd.DataFrame) -> pd.DataFrame:
 
 def margin(table: pd.DataFrame, edge: pd.DataFrame, d: dict) -> dict:
     """Where the shipped defaults sit against the measured edges."""
+    edge, table = edge[edge["c0_rule"] == "scene"], table[table["c0_rule"] == "scene"]
     at = edge[(edge["spacing_um"] == d["spacing_um"]) & (edge["cfl"] == d["cfl"])]
     m = {"defaults": d}
     if len(at):
@@ -157,10 +185,11 @@ def plot(table: pd.DataFrame, d: dict, path: Path, title: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cfls = sorted(table["cfl"].unique())
-    fig, axes = plt.subplots(1, len(cfls), figsize=(4.2 * len(cfls), 4), squeeze=False, sharey=True)
-    for ax, cfl in zip(axes[0], cfls):
-        g = table[table["cfl"] == cfl]
+    panels = [(rule, cfl) for rule in ("scene", "fixed") for cfl in sorted(table["cfl"].unique())
+              if ((table["c0_rule"] == rule) & (table["cfl"] == cfl)).any()]
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.8 * len(panels), 4), squeeze=False, sharey=True)
+    for ax, (rule, cfl) in zip(axes[0], panels):
+        g = table[(table["c0_rule"] == rule) & (table["cfl"] == cfl)]
         for status, color in STATUS_COLORS.items():
             s = g[g["status"] == status]
             if len(s):
@@ -174,10 +203,11 @@ def plot(table: pd.DataFrame, d: dict, path: Path, title: str) -> None:
             if np.isfinite(r.rms_um):
                 ax.annotate(f"{r.rms_um:.0f}", (r.pressure_Pa, r.spacing_um), fontsize=6, ha="center",
                             va="center", xytext=(0, -14), textcoords="offset points")
-        if cfl == d["cfl"]:
+        if cfl == d["cfl"] and rule == "scene":
             ax.scatter([d["pressure_Pa"]], [d["spacing_um"]], marker="*", s=220, color="white", edgecolor="k",
                        zorder=4, label="shipped default")
-        ax.set(xscale="log", xlabel="inlet pressure ΔP [Pa]", title=f"cfl = {cfl:g}")
+        ax.set(xscale="log", xlabel="inlet pressure ΔP [Pa]",
+               title=f"cfl = {cfl:g}, " + ("the scene's c0" if rule == "scene" else "c0 fixed at its 300 Pa value"))
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].set_ylabel("particle spacing [µm] (label: x(t) RMS vs lumped, µm)")
     handles = {}
@@ -196,10 +226,11 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smoke test: two points at 30 µm")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
     ap.add_argument("--timeout", type=float, default=600.0, help="wall-time limit of one point [s]")
+    ap.add_argument("--resume", action="store_true", help="keep the points already run (same case file)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    table = sweep(args.quick, out / "sph_failure_map_runs", args.timeout)
+    table = sweep(args.quick, out / "sph_failure_map_runs", args.timeout, args.resume)
     table.to_csv(out / "sph_failure_map.csv", index=False, float_format="%.6g")
     edge = edges(table)
     edge.to_csv(out / "sph_failure_edges.csv", index=False, float_format="%.6g")

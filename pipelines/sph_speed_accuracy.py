@@ -20,7 +20,7 @@ pipeline), so it is left out of the Pareto front, which is that of the SPH point
 (x(t) RMS error and |η error| against solver wall time; filled: leading edge, hollow: volume
 front; the SPH points' Pareto front of the leading edge marked).
 
-    python pipelines/sph_speed_accuracy.py [--quick] [--out results/bench] [--timeout 900]
+    python pipelines/sph_speed_accuracy.py [--quick] [--out results/bench] [--timeout 900] [--resume]
 
 ``--quick`` (a smoke test, ~20 s): lumped and one coarse sph2d point on a 1 mm fill.
 """
@@ -67,7 +67,7 @@ CSV_COLUMNS = ("point", "model", "spacing_um", "pressure_Pa", "cfl", "status", "
                "n_particles", "steps", "solver_wall_s", "process_wall_s", "dt_first_s", "dt_min_s",
                "t_end_s", "x_end_mm", "rms_um", "r2", "rms_volume_um", "r2_volume", "eta_mPa_s",
                "eta_err_pct", "eta_volume_mPa_s", "eta_volume_err_pct", "density_error_mean_max", "density_error_max_p50", "density_error_max_max",
-               "guard_particles_max", "end_reason")
+               "guard_particles_max", "sound_speed_m_s", "end_reason")
 
 
 # ---------------------------------------------------------------------------------- cases
@@ -165,13 +165,20 @@ def worker(case_path: Path, output: Path) -> dict:
     return record
 
 
-def run_point(name: str, data: dict, workdir: Path, timeout: float) -> dict:
+def run_point(name: str, data: dict, workdir: Path, timeout: float, resume: bool = False) -> dict:
     """Write ``data`` as ``workdir/NAME.toml``, run it in a ``nice -n 10`` subprocess
     (``--worker``) and return its record plus ``process_wall_s`` [s] and ``run_h5`` (the
-    run file, or None). A timeout or a crash is a record too (status "timeout" / "blowup")."""
+    run file, or None). A timeout or a crash is a record too (status "timeout" / "blowup").
+    The record is kept as ``workdir/NAME.json``; with ``resume`` a point whose case file and
+    record are already there, unchanged, is not run again."""
     workdir.mkdir(parents=True, exist_ok=True)
-    case, out = workdir / f"{name}.toml", workdir / f"{name}.h5"
-    case.write_text(case_text(data, f"{name} (pipelines/sph_speed_accuracy.py)"))
+    case, out, kept = workdir / f"{name}.toml", workdir / f"{name}.h5", workdir / f"{name}.json"
+    text = case_text(data, f"{name} (pipelines/sph_speed_accuracy.py)")
+    if resume and kept.is_file() and case.is_file() and case.read_text() == text:
+        record = json.loads(kept.read_text())
+        if record["run_h5"] is None or Path(record["run_h5"]).is_file():
+            return record
+    case.write_text(text)
     out.unlink(missing_ok=True)
     cmd = ["nice", "-n", "10", sys.executable, str(Path(__file__).resolve()), "--worker", str(case), str(out)]
     t0 = time.perf_counter()
@@ -190,6 +197,7 @@ def run_point(name: str, data: dict, workdir: Path, timeout: float) -> dict:
             record = {"status": "blowup", "error": f"process exit {r.returncode}: {err}"}
     record["process_wall_s"] = time.perf_counter() - t0
     record["run_h5"] = str(out) if out.is_file() else None
+    kept.write_text(json.dumps(record))
     return record
 
 
@@ -236,7 +244,8 @@ def score(run_h5: str) -> dict:
            "rms_volume_um": rms_v * 1e6, "r2_volume": r2_v,
            "eta_mPa_s": eta * 1e3, "eta_err_pct": (eta / ETA_TRUE - 1.0) * 100.0,
            "eta_volume_mPa_s": eta_v * 1e3, "eta_volume_err_pct": (eta_v / ETA_TRUE - 1.0) * 100.0,
-           "solver_wall_s": float(a["wall_time_s"])}
+           "solver_wall_s": float(a["wall_time_s"]),
+           "sound_speed_m_s": float(a.get("sound_speed_m_per_s", math.nan))}
     if diag is not None:
         dmax = diag["density_error_max"][np.isfinite(diag["density_error_max"])]
         row.update(density_error_mean_max=float(np.nanmax(diag["density_error_mean"])),
@@ -245,9 +254,9 @@ def score(run_h5: str) -> dict:
     return row
 
 
-def measure_point(name: str, data: dict, workdir: Path, timeout: float, **labels) -> dict:
-    """Run and score one point: a CSV row (:data:`CSV_COLUMNS`)."""
-    rec = run_point(name, data, workdir, timeout)
+def measure_point(name: str, data: dict, workdir: Path, timeout: float, resume: bool = False, **labels) -> dict:
+    """Run (:func:`run_point`) and score one point: a CSV row (:data:`CSV_COLUMNS`)."""
+    rec = run_point(name, data, workdir, timeout, resume)
     row = {"point": name, **labels, **{k: v for k, v in rec.items() if k != "run_h5"}}
     if "n_fluid" in row:
         row["n_particles"] = row["n_fluid"] + row["n_wall"]
@@ -352,6 +361,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smoke test: lumped + one coarse sph2d point")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
     ap.add_argument("--timeout", type=float, default=900.0, help="wall-time limit of one point [s]")
+    ap.add_argument("--resume", action="store_true", help="keep the points already run (same case file)")
     ap.add_argument("--worker", nargs=2, metavar=("CASE", "OUT"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -361,7 +371,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for name, data, labels in plan(args.quick):
-        row = measure_point(name, data, out / "sph_speed_accuracy_runs", args.timeout, **labels)
+        row = measure_point(name, data, out / "sph_speed_accuracy_runs", args.timeout, args.resume, **labels)
         print(f"{name}: {row['status']}, {row['n_particles']} particles, {row['steps']} steps, "
               f"{row['solver_wall_s']:.3g} s solver / {row['process_wall_s']:.3g} s process, RMS {row['rms_um']:.3g} µm, "
               f"R² {row['r2']:.5f}, η error {row['eta_err_pct']:.3g} % {row['error']}", flush=True)

@@ -43,11 +43,11 @@ def test_speed_accuracy_quick(tmp_path):
 def test_failure_map_quick(tmp_path):
     _run("sph_failure_map.py", tmp_path)
     table = pd.read_csv(tmp_path / "sph_failure_map.csv")
-    assert list(table.columns) == list(CSV_COLUMNS)
+    assert list(table.columns) == list(CSV_COLUMNS) + ["c0_rule"]
     assert len(table) == 2
     assert set(table["status"]) <= {"ok", "density", "stall", "dt", "leak", "blowup", "timeout"}
     edges = pd.read_csv(tmp_path / "sph_failure_edges.csv")
-    assert {"spacing_um", "cfl", "edge_pressure_Pa", "first_failure"} <= set(edges.columns)
+    assert {"spacing_um", "cfl", "c0_rule", "edge_pressure_Pa", "first_failure"} <= set(edges.columns)
     m = json.loads((tmp_path / "sph_failure_margin.json").read_text())
     assert m["defaults"] == {"spacing_um": 15.0, "pressure_Pa": 300.0, "cfl": 0.25}
     assert (tmp_path / "sph_failure_map.png").stat().st_size > 0
