@@ -84,18 +84,23 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     fronts = _experiments(exp, group, run, notes)
     exp_rh, exp_front, x_ref = {}, None, None
     if fronts:
+        exp_setup = run.setup()  # the experiments' own w × b channel (not a 2-D slice's)
+        if exp_setup != setup:
+            notes.append("experiments are analysed, and compared with theory, in the run's real channel")
+
         def t_ref(x):  # when the theory's front passes x [m]
-            return float(front_time(x, setup.drive, *run.K_n, setup.channel, setup.tubes, run.x0_m, run.t0_s))
+            return float(front_time(x, exp_setup.drive, *run.K_n, exp_setup.channel, exp_setup.tubes,
+                                    run.x0_m, run.t0_s))
 
         exp_front, x_ref = mean_front(list(fronts.values()), t_ref)
         if not len(exp_front):
             notes.append(f"not every experiment reaches x_ref = {x_ref:.3f} mm: no mean front to compare")
-        exp_front["x_theory_mm"] = _theory(run, setup, exp_front["t_s"]) * 1e3
+        exp_front["x_theory_mm"] = _theory(run, exp_setup, exp_front["t_s"]) * 1e3
         pairs.append(_pair("exp vs theory", exp_front["x_mm"], exp_front["x_theory_mm"]))
         inside = (exp_front["t_s"] >= t[0]) & (exp_front["t_s"] <= t[-1])
         sim_at = np.interp(exp_front["t_s"][inside], t, run.x_m * 1e3)
         pairs.append(_pair("sim vs exp", sim_at, exp_front["x_mm"][inside]))
-        exp_rh = {name: analyze_trace(_trace(f), setup) for name, f in fronts.items()}
+        exp_rh = {name: analyze_trace(_trace(f), exp_setup) for name, f in fronts.items()}
         summaries = [trace_summary(rh) for rh in exp_rh.values()]
         estimates += [{"source": f"exp {name}", **s} for name, s in zip(exp_rh, summaries)]
         if len(summaries) > 1:

@@ -142,3 +142,16 @@ def test_cli_bad_input_is_one_line(tmp_path, lumped, capsys, args, message):
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and message in err and "\n" not in err
     assert not out.exists()
+
+
+def test_slice_run_leaves_the_experiments_in_their_real_channel(tmp_path, lumped):
+    """sph-2d runs are analysed as a wide channel; experiments keep the run's w × b."""
+    run, _ = lumped
+    exact = pd.DataFrame({"t_s": run.t_s[::5], "x_mm": run.x_m[::5] * 1e3})  # a perfect recording
+    exact.to_csv(tmp_path / "front.csv", index=False)
+    comp = compare(write_run(tmp_path / "slice.h5", replace(run, generator="sph-2d")), [tmp_path / "front.csv"])
+    pairs = comp.pairs.set_index("pair")
+    assert pairs.loc["exp vs theory", "r_squared"] == pytest.approx(1.0, abs=1e-9)
+    exp = comp.estimates.set_index("source").loc[f"exp {tmp_path.name}"]  # named after front.csv's folder
+    assert exp["eta_mPa_s"] == pytest.approx(1.0, rel=1e-4)
+    assert comp.setup.width > 1.0 and comp.exp[tmp_path.name].setup.width == 1e-3
