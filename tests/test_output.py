@@ -4,7 +4,7 @@ from dataclasses import replace
 import pytest
 
 import frontrheo.report
-from conftest import SMALL
+from recordings import SMALL
 from frontrheo.analysis import analyze_video
 from frontrheo.output import write_results
 

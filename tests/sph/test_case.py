@@ -3,7 +3,7 @@ import pytest
 
 from sph.case import CaseError, load_case, parse_case
 
-from conftest import CASES, example_case
+from sph_cases import CASES, example_case
 
 
 def test_every_example_parses():

@@ -19,7 +19,7 @@ from sph.case import parse_case
 from sph.particles import ParticleType
 from sph.simulation import Simulation
 
-from conftest import example_case
+from sph_cases import example_case
 
 
 def roundness(x, mass, area):

@@ -6,7 +6,7 @@ from sph.case import parse_case
 from sph.particles import ParticleType
 from sph.simulation import Simulation
 
-from conftest import CASES, example_case
+from sph_cases import CASES, example_case
 
 #: coarser spacings so that each example is a few hundred particles
 COARSE = {"droplet3d.toml": 4e-5, "poiseuille3d.toml": 2e-4, "hydrostatic3d.toml": 2e-4,

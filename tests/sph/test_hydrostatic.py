@@ -10,7 +10,7 @@ from sph.case import parse_case
 from sph.particles import ParticleType
 from sph.simulation import Simulation
 
-from conftest import example_case
+from sph_cases import example_case
 
 
 def pressure_profile_error(x, p, height, rho_g, spacing, h):

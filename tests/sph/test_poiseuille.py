@@ -6,7 +6,7 @@ from sph.particles import ParticleType
 from sph.scenes.poiseuille import poiseuille_velocity
 from sph.simulation import Simulation
 
-from conftest import example_case
+from sph_cases import example_case
 
 
 def test_series_solution_limits():

@@ -9,7 +9,7 @@ import pytest
 from sph.cli import main
 from sph.output import read_diagnostics, read_snapshots
 
-from conftest import CASES
+from sph_cases import CASES
 
 
 def _sph(*args):
