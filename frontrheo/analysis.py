@@ -131,6 +131,11 @@ def analyze_trace(trace: FrontTrace, setup: Setup) -> Rheology:
     fluid, reason = _choose_fluid(setup.fluid, fits["power_law"])
     n_split, n_err = (1.0, 0.0) if fluid == "newtonian" else (fits["power_law"].params["n"],
                                                                  fits["power_law"].stderr["n"])
+    fit = fits["newtonian" if fluid == "newtonian" else "power_law"]
+    if not fit.r_squared > 0.99:
+        notes.append(f"poor fit of the {fit.name} model to x(t) (R² = {fit.r_squared:.3f}): "
+                     "check the setup (pressure, tube, geometry) and the tracked frame in report.png")
+        log.warning(notes[-1])
     table = _segment_table(segs, setup, fluid, n_split, n_err)
     if len(table) >= 3:
         fits["flow_curve"] = fit_flow_curve(table["gamma_a_1_s"], table["tau_w_Pa"],

@@ -34,7 +34,7 @@ from . import __version__
 from .analysis import Rheology, analyze_trace, analyze_video, trace_summary
 from .config import Setup
 from .errors import SetupError
-from .fitting import _quality
+from .fitting import fit_quality
 from .groups import estimate_stats, mean_front
 from .kinematics import FrontTrace
 from .runfile import RunFile, read_run, read_video_frames
@@ -140,7 +140,7 @@ def _pair(name: str, data, model) -> dict:
     data, model = np.asarray(data, float), np.asarray(model, float)
     if len(data) < 2:
         return {"pair": name, "mse_mm2": None, "r_squared": None, "n_points": int(len(data))}
-    r2, mse = _quality(data, model)
+    r2, mse = fit_quality(data, model)
     return {"pair": name, "mse_mm2": mse, "r_squared": r2, "n_points": int(len(data))}
 
 

@@ -42,7 +42,9 @@ class FitResult:
     curve: Callable[[np.ndarray], np.ndarray] = field(repr=False, compare=False)
 
 
-def _quality(y, model) -> tuple[float, float]:
+def fit_quality(y, model) -> tuple[float, float]:
+    """(R², MSE) of data ``y`` against ``model``: R² = 1 − Σ(y − model)²/Σ(y − ȳ)²,
+    MSE = mean (y − model)² in the data's units squared (thesis Tables 5.1–6.3)."""
     resid = y - model
     ss_tot = float(np.sum((y - y.mean()) ** 2))
     r2 = 1.0 - float(np.sum(resid**2)) / ss_tot if ss_tot > 0 else np.nan
@@ -84,7 +86,7 @@ def fit_newtonian_front(trace: FrontTrace, drive: float, channel: Channel,
     eta_err = (best["eta_mPa_s"].stderr or np.nan) * 1e-3
     x0_err = (best["x0_mm"].stderr or np.nan) * 1e-3
     return FitResult("newtonian front", {"eta": eta, "x0": best["x0_mm"].value * 1e-3, "t0": t0},
-                    {"eta": eta_err, "x0": x0_err, "t0": 0.0}, *_quality(x, curve()), len(x), curve)
+                    {"eta": eta_err, "x0": x0_err, "t0": 0.0}, *fit_quality(x, curve()), len(x), curve)
 
 
 def fit_power_law_front(trace: FrontTrace, drive: float, channel: Channel,
@@ -113,7 +115,7 @@ def fit_power_law_front(trace: FrontTrace, drive: float, channel: Channel,
     K_err = K * (best["logK"].stderr or np.nan)
     return FitResult("power-law front", {"K": K, "n": best["n"].value, "x0": best["x0_mm"].value * 1e-3, "t0": t0},
                      {"K": K_err, "n": best["n"].stderr or np.nan, "x0": (best["x0_mm"].stderr or np.nan) * 1e-3,
-                      "t0": 0.0}, *_quality(x, curve()), len(x), curve)
+                      "t0": 0.0}, *fit_quality(x, curve()), len(x), curve)
 
 
 def fit_flow_curve(gamma_a, tau, gamma_rel_err=None, tau_rel_err=None) -> FitResult:
@@ -151,7 +153,7 @@ def fit_flow_curve(gamma_a, tau, gamma_rel_err=None, tau_rel_err=None) -> FitRes
     K = float(np.exp(best["logK"].value))
     return FitResult("flow curve", {"K": K, "n": best["n"].value},
                      {"K": K * (best["logK"].stderr or np.nan), "n": best["n"].stderr or np.nan},
-                     *_quality(tau, curve()), len(tau), curve)
+                     *fit_quality(tau, curve()), len(tau), curve)
 
 
 def fit_front_exponent(trace: FrontTrace, channel: Channel, tubes: Sequence[Tube] = ()) -> FitResult:
@@ -192,4 +194,4 @@ def fit_front_exponent(trace: FrontTrace, channel: Channel, tubes: Sequence[Tube
                       "n": n, "tube_share": share},
                      {"A": float(np.exp(best["logA"].value)) * (best["logA"].stderr or np.nan), "m": m_err,
                       "t0": best["dt0"].stderr or np.nan, "n": n_err, "tube_share": 0.0},
-                     *_quality(x, curve()), len(x), curve)
+                     *fit_quality(x, curve()), len(x), curve)

@@ -156,10 +156,10 @@ def write_video(path: str | Path, frames, fps: float, look: Look = Look()) -> Pa
         return path
     size = (look.width_px, look.height_px)
     if suffix == ".avi":
-        # FFmpeg's MJPG at its default quality; its AVI muxer drops frames above 1000 fps,
-        # where OpenCV's own MJPEG muxer (exact, but larger files) takes over
-        backend = cv2.CAP_FFMPEG if fps <= 1000 else cv2.CAP_OPENCV_MJPEG
-        writer = cv2.VideoWriter(str(path), backend, cv2.VideoWriter_fourcc(*"MJPG"), float(fps), size, False)
+        if fps > 1000:  # FFmpeg's AVI muxer drops frames above 1000 fps
+            raise ValueError(f"MJPG AVI at {fps:g} fps: the AVI writer keeps at most 1000 fps; "
+                             "write a TIFF stack (.tif) or image folder instead")
+        writer = cv2.VideoWriter(str(path), cv2.CAP_FFMPEG, cv2.VideoWriter_fourcc(*"MJPG"), float(fps), size, False)
     elif suffix == ".mp4":
         writer = cv2.VideoWriter(str(path), cv2.CAP_FFMPEG, cv2.VideoWriter_fourcc(*"mp4v"), float(fps), size, False)
     else:
