@@ -6,8 +6,8 @@ The water case of ``sph/cases/channel/water_300um.toml`` (300 µm × 1 mm channe
 of :data:`ROWS`: the scene's own c0 (it grows with ΔP), or c0 held at the value the scene picks
 at the default 300 Pa while ΔP rises (the thesis' fixed-c0 setting, pressures
 :data:`FIXED_C0_PRESSURES`); one ``nice``-d ``sph`` process per point (:func:`sph_speed_accuracy.run_point`). A row is
-scanned from benign to harsh pressure and stops after :data:`STOP_AFTER` failures in a row
-(points beyond are "not run"). Each point is classified, first match wins:
+scanned from benign to harsh pressure and stops after :data:`STOP_AFTER` runs in a row that
+did not finish (:data:`HARD`; points beyond are "not run"). Each point is classified, first match wins:
 
 * ``blowup`` — non-finite velocities, a neighbour-grid overflow, a crashed process;
 * ``leak``   — the solver's wall-leak stop (a fluid particle left the fluid region: past
@@ -61,13 +61,14 @@ ROWS = ((30.0, 0.25, "scene"), (30.0, 0.25, "fixed"), (75.0, 0.25, "scene"), (50
         (30.0, 0.5, "scene"), (30.0, 1.0, "scene"), (20.0, 0.25, "scene"), (15.0, 0.25, "fixed"),
         (15.0, 0.25, "scene"), (15.0, 0.5, "scene"), (15.0, 1.0, "scene"))
 #: pressures [Pa] of the fixed-c0 rows (finer: the edge is there)
-FIXED_C0_PRESSURES = (300.0, 450.0, 600.0, 1e3, 1.5e3, 3e3, 1e4)
+FIXED_C0_PRESSURES = (300.0, 450.0, 600.0, 1e3, 1.5e3, 3e3, 1e4, 1e5)
 QUICK_POINTS = ((30.0, 0.25, "scene", 300.0), (30.0, 1.0, "scene", 1e6))
 MAP_COLUMNS = CSV_COLUMNS + ("c0_rule",)
 #: mean bulk density error above which a finished run fails
 DENSITY_LIMIT = 0.01
-#: consecutive failures after which a row's scan stops
+#: consecutive hard failures (a run that did not finish) after which a row's scan stops
 STOP_AFTER = 2
+HARD = ("blowup", "leak", "dt", "timeout", "stall")
 DEFAULT_CFL = 0.25
 
 STATUS_COLORS = {"ok": "tab:green", "density": "gold", "stall": "tab:purple", "dt": "tab:orange",
@@ -132,10 +133,10 @@ def sweep(quick: bool, workdir: Path, timeout: float, resume: bool = False) -> p
                     rows.append({**{c: math.nan for c in MAP_COLUMNS}, "model": "sph2d", "spacing_um": ds,
                                  "point": f"ds{ds:g}um_cfl{cfl:g}_c0{rule}_p{p:g}Pa", "pressure_Pa": p, "cfl": cfl,
                                  "c0_rule": rule, "status": "not run",
-                                 "error": f"{STOP_AFTER} failures at lower pressure"})
+                                 "error": f"{STOP_AFTER} hard failures at lower pressure"})
                     continue
                 r = point(ds, cfl, rule, p, workdir, timeout, resume)
-                failures = failures + 1 if r["status"] != "ok" else 0
+                failures = failures + 1 if r["status"] in HARD else 0
                 rows.append(r)
     return pd.DataFrame(rows, columns=list(MAP_COLUMNS))
 

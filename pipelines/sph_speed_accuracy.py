@@ -328,13 +328,13 @@ def plot(table: pd.DataFrame, path: Path, title: str) -> None:
         floor = float(values[values > 0].min()) / 10 if (values > 0).any() else 1e-3
         y = ok[col].clip(lower=floor)
         x = ok["solver_wall_s"].clip(lower=1e-4)
-        for (_, r), xi, yi in zip(ok.iterrows(), x, y):
+        for k, ((_, r), xi, yi) in enumerate(zip(ok.iterrows(), x, y)):
             ax.scatter(xi, yi, color=COLORS[r["model"]], s=40, zorder=3)
             if np.isfinite(r[vcol]):
                 ax.scatter(xi, max(r[vcol], floor), facecolor="none", edgecolor=COLORS[r["model"]], s=40, zorder=3)
-            lab = r["model"] if r["model"] == "lumped" else f"{r['model']} {r['spacing_um']:g} µm"
-            ax.annotate(lab + (" (0)" if r[col] == 0 else ""), (xi, yi), fontsize=7, xytext=(4, 3),
-                        textcoords="offset points")
+            lab = r["model"] if r["model"] == "lumped" else f"{r['spacing_um']:g} µm"
+            ax.annotate(lab + (" (0)" if r[col] == 0 else ""), (xi, yi), fontsize=7,
+                        xytext=(5, 4 if k % 2 else -10), textcoords="offset points")
         front = pareto(x.to_numpy(), y.to_numpy()) & (ok["model"] != "lumped").to_numpy()
         order = np.argsort(x.to_numpy()[front])
         ax.step(x.to_numpy()[front][order], y.to_numpy()[front][order], where="post", color="k", lw=1, ls="--",
