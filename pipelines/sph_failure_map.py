@@ -24,7 +24,8 @@ The x(t) RMS error against the lumped curve is reported for every finished point
 edge of a row is the last passing pressure before the first failure. The margin of the
 shipped defaults (``water_300um.toml``: its spacing and pressure, cfl 0.25) is stated in
 pressure (edge / default at the default spacing and cfl), in spacing (coarsest and finest
-passing spacing at the default pressure) and in cfl. Writes ``sph_failure_map.csv``
+passing spacing at the default pressure) and in cfl; the example cases (:data:`SHIPPED`) are
+also run once as shipped (full fill, rows "shipped"). Writes ``sph_failure_map.csv``
 (every point), ``sph_failure_edges.csv`` (one row per spacing × cfl × c0 rule),
 ``sph_failure_margin.json`` and ``sph_failure_map.png`` (one panel per cfl and c0 rule).
 
@@ -62,6 +63,8 @@ ROWS = ((30.0, 0.25, "scene"), (30.0, 0.25, "fixed"), (75.0, 0.25, "scene"), (50
         (15.0, 0.25, "scene"), (15.0, 0.5, "scene"), (15.0, 1.0, "scene"))
 #: pressures [Pa] of the fixed-c0 rows (finer: the edge is there)
 FIXED_C0_PRESSURES = (300.0, 450.0, 600.0, 1e3, 1.5e3, 3e3, 1e4, 1e5)
+#: the example cases as shipped, each run once unchanged ("shipped" rows of the CSV)
+SHIPPED = ("water_300um.toml", "powerlaw_300um.toml")
 QUICK_POINTS = ((30.0, 0.25, "scene", 300.0), (30.0, 1.0, "scene", 1e6))
 MAP_COLUMNS = CSV_COLUMNS + ("c0_rule",)
 #: mean bulk density error above which a finished run fails
@@ -115,8 +118,8 @@ def point(ds: float, cfl: float, rule: str, p: float, workdir: Path, timeout: fl
                         cfl=cfl, sound_speed_m_s=sound_speed(data))
     row["status"] = classify(row)
     row["c0_rule"] = rule
-    print(f"{name}: {row['status']} ({row['steps']} steps, {row['process_wall_s']:.3g} s, c0 {row['sound_speed_m_s']:.3g} m/s, "
-          f"⟨|Δρ|⟩max {row['density_error_mean_max']:.3g}, RMS {row['rms_um']:.3g} µm) {row['error']}", flush=True)
+    print(f"{name}: {row['status']} ({row['steps']} steps, {row['process_wall_s']:.3g} s, "
+          f"c0 {row['sound_speed_m_s']:.3g} m/s, ⟨|Δρ|⟩max {row['density_error_mean_max']:.3g}, RMS {row['rms_um']:.3g} µm) {row['error']}", flush=True)
     return row
 
 
@@ -138,13 +141,33 @@ def sweep(quick: bool, workdir: Path, timeout: float, resume: bool = False) -> p
                 r = point(ds, cfl, rule, p, workdir, timeout, resume)
                 failures = failures + 1 if r["status"] in HARD else 0
                 rows.append(r)
+        for case in SHIPPED:
+            rows.append(shipped(BASE_2D.parent / case, workdir, timeout, resume))
     return pd.DataFrame(rows, columns=list(MAP_COLUMNS))
+
+
+def shipped(path: Path, workdir: Path, timeout: float, resume: bool) -> dict:
+    """One run of the example case at ``path`` as shipped (c0 rule "shipped")."""
+    from frontrheo.units import parse_quantity
+
+    data = tomllib.loads(path.read_text())
+    row = measure_point(f"shipped_{path.stem}", data, workdir, timeout, resume, model=data["model"],
+                        spacing_um=round(parse_quantity(data["spacing"], "length") * 1e6, 6),
+                        pressure_Pa=parse_quantity(data["channel"]["pressure"], "pressure"),
+                        cfl=float(data.get("solver", {}).get("cfl", DEFAULT_CFL)),
+                        sound_speed_m_s=sound_speed(data))
+    row["status"] = classify(row)
+    row["c0_rule"] = "shipped"
+    print(f"{row['point']}: {row['status']} ({row['steps']} steps, {row['process_wall_s']:.3g} s, "
+          f"⟨|Δρ|⟩max {row['density_error_mean_max']:.3g}, RMS {row['rms_um']:.3g} µm) {row['error']}", flush=True)
+    return row
 
 
 def edges(table: pd.DataFrame) -> pd.DataFrame:
     """Per (spacing, cfl): the last passing pressure before the first failure, and that failure."""
     out = []
-    for (ds, cfl, rule), g in table.groupby(["spacing_um", "cfl", "c0_rule"], sort=False):
+    for (ds, cfl, rule), g in table[table["c0_rule"] != "shipped"].groupby(["spacing_um", "cfl", "c0_rule"],
+                                                                            sort=False):
         g = g[g["status"] != "not run"].sort_values("pressure_Pa")
         bad = g[g["status"] != "ok"]
         first = bad.iloc[0] if len(bad) else None
@@ -158,6 +181,7 @@ def edges(table: pd.DataFrame) -> pd.DataFrame:
 
 def margin(table: pd.DataFrame, edge: pd.DataFrame, d: dict) -> dict:
     """Where the shipped defaults sit against the measured edges."""
+    m_shipped = {r.point: r.status for r in table[table["c0_rule"] == "shipped"].itertuples()}
     edge, table = edge[edge["c0_rule"] == "scene"], table[table["c0_rule"] == "scene"]
     at = edge[(edge["spacing_um"] == d["spacing_um"]) & (edge["cfl"] == d["cfl"])]
     m = {"defaults": d}
@@ -177,6 +201,7 @@ def margin(table: pd.DataFrame, edge: pd.DataFrame, d: dict) -> dict:
     okc = at_c[at_c["status"] == "ok"]["cfl"]
     m["cfl_passing"] = sorted(okc.tolist())
     m["cfl_margin_factor"] = float(okc.max() / d["cfl"]) if len(okc) else math.nan
+    m["shipped_cases"] = m_shipped
     return m
 
 
@@ -216,8 +241,13 @@ def plot(table: pd.DataFrame, d: dict, path: Path, title: str) -> None:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
     axes[0][-1].legend(handles.values(), handles.keys(), fontsize=7, loc="upper left")
+    ship = table[table["c0_rule"] == "shipped"]
+    if len(ship):
+        fig.text(0.01, 0.01, "example cases as shipped: " + "; ".join(
+            f"{r.point.removeprefix('shipped_')} ({r.spacing_um:g} µm, {r.pressure_Pa:g} Pa): {r.status}"
+            for r in ship.itertuples()), fontsize=7)
     fig.suptitle(title, fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    fig.tight_layout(rect=(0, 0.04, 1, 0.94))
     fig.savefig(path, dpi=130)
     plt.close(fig)
 

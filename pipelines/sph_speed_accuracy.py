@@ -13,7 +13,7 @@ with ``model = "lumped"``, ``sph2d`` at the spacings of :data:`SPACINGS_2D` and 
   RMS error [µm] and R² over every trace sample, and the same for the volume front;
 * η from the trace through :func:`frontrheo.analysis.analyze_trace` (frontrheo.compare's
   setup: a "sph-2d" slice is analysed as an infinitely wide channel) and its error
-  against the case's 1 mPa·s [%], from the leading edge and from the volume front.
+  against the case's η (1 mPa·s) [%], from the leading edge and from the volume front.
 
 The lumped point is compared with its own curve (zero error by construction, a check of the
 pipeline), so it is left out of the Pareto front, which is that of the SPH points. Writes ``sph_speed_accuracy.csv`` (every point) and ``sph_speed_accuracy.png``
@@ -56,8 +56,6 @@ QUICK_END = ("1mm", "1.5mm")
 SPACINGS_2D = ("30um", "20um", "15um", "10um", "7.5um")
 SPACINGS_3D = ("50um",)
 QUICK_SPACINGS_2D = ("30um",)
-#: η of the base cases [Pa·s]
-ETA_TRUE = 1e-3
 #: a point's process gets this many times its expected step count before it counts as a Δt collapse
 STEP_BUDGET_FACTOR = 5.0
 #: Δt below this fraction of the first Δt: a Δt collapse
@@ -228,6 +226,7 @@ def score(run_h5: str) -> dict:
 
     run = read_run(run_h5)
     K, n = run.K_n
+    eta_true = K if n == 1.0 else math.nan  # the case's η [Pa·s] (no η error for a power law)
     with h5py.File(run_h5, "r") as f:
         a = dict(f.attrs)
         xv = f["trace/x_volume_m"][()] if "trace/x_volume_m" in f else None
@@ -242,8 +241,8 @@ def score(run_h5: str) -> dict:
     eta_v = _eta(replace(run.trace(), x=xv), setup) if xv is not None else math.nan
     row = {"t_end_s": float(run.t_s[-1]), "x_end_mm": float(run.x_m[-1]) * 1e3, "rms_um": rms * 1e6, "r2": r2,
            "rms_volume_um": rms_v * 1e6, "r2_volume": r2_v,
-           "eta_mPa_s": eta * 1e3, "eta_err_pct": (eta / ETA_TRUE - 1.0) * 100.0,
-           "eta_volume_mPa_s": eta_v * 1e3, "eta_volume_err_pct": (eta_v / ETA_TRUE - 1.0) * 100.0,
+           "eta_mPa_s": eta * 1e3, "eta_err_pct": (eta / eta_true - 1.0) * 100.0,
+           "eta_volume_mPa_s": eta_v * 1e3, "eta_volume_err_pct": (eta_v / eta_true - 1.0) * 100.0,
            "solver_wall_s": float(a["wall_time_s"]),
            "sound_speed_m_s": float(a.get("sound_speed_m_per_s", math.nan))}
     if diag is not None:
