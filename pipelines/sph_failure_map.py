@@ -119,7 +119,8 @@ def point(ds: float, cfl: float, rule: str, p: float, workdir: Path, timeout: fl
     row["status"] = classify(row)
     row["c0_rule"] = rule
     print(f"{name}: {row['status']} ({row['steps']} steps, {row['process_wall_s']:.3g} s, "
-          f"c0 {row['sound_speed_m_s']:.3g} m/s, ⟨|Δρ|⟩max {row['density_error_mean_max']:.3g}, RMS {row['rms_um']:.3g} µm) {row['error']}", flush=True)
+          f"c0 {row['sound_speed_m_s']:.3g} m/s, ⟨|Δρ|⟩max {row['density_error_mean_max']:.3g}, "
+          f"RMS {row['rms_um']:.3g} µm) {row['error']}", flush=True)
     return row
 
 
@@ -172,7 +173,8 @@ def edges(table: pd.DataFrame) -> pd.DataFrame:
         bad = g[g["status"] != "ok"]
         first = bad.iloc[0] if len(bad) else None
         passing = g[(g["status"] == "ok") & (g["pressure_Pa"] < (first["pressure_Pa"] if first is not None else math.inf))]
-        out.append({"spacing_um": ds, "cfl": cfl, "c0_rule": rule, "edge_pressure_Pa": passing["pressure_Pa"].max() if len(passing) else math.nan,
+        out.append({"spacing_um": ds, "cfl": cfl, "c0_rule": rule,
+                    "edge_pressure_Pa": passing["pressure_Pa"].max() if len(passing) else math.nan,
                     "first_failure_Pa": math.nan if first is None else first["pressure_Pa"],
                     "first_failure": "none up to the largest pressure" if first is None else first["status"],
                     "largest_tested_Pa": g["pressure_Pa"].max()})

@@ -16,7 +16,8 @@ with ``model = "lumped"``, ``sph2d`` at the spacings of :data:`SPACINGS_2D` and 
   against the case's η (1 mPa·s) [%], from the leading edge and from the volume front.
 
 The lumped point is compared with its own curve (zero error by construction, a check of the
-pipeline), so it is left out of the Pareto front, which is that of the SPH points. Writes ``sph_speed_accuracy.csv`` (every point) and ``sph_speed_accuracy.png``
+pipeline), so it is left out of the Pareto front, which is that of the SPH points. Writes
+``sph_speed_accuracy.csv`` (every point) and ``sph_speed_accuracy.png``
 (x(t) RMS error and |η error| against solver wall time; filled: leading edge, hollow: volume
 front; the SPH points' Pareto front of the leading edge marked).
 
@@ -64,7 +65,8 @@ DT_COLLAPSE = 0.01
 CSV_COLUMNS = ("point", "model", "spacing_um", "pressure_Pa", "cfl", "status", "error", "n_fluid", "n_wall",
                "n_particles", "steps", "solver_wall_s", "process_wall_s", "dt_first_s", "dt_min_s",
                "t_end_s", "x_end_mm", "rms_um", "r2", "rms_volume_um", "r2_volume", "eta_mPa_s",
-               "eta_err_pct", "eta_volume_mPa_s", "eta_volume_err_pct", "density_error_mean_max", "density_error_max_p50", "density_error_max_max",
+               "eta_err_pct", "eta_volume_mPa_s", "eta_volume_err_pct", "density_error_mean_max",
+               "density_error_max_p50", "density_error_max_max",
                "guard_particles_max", "sound_speed_m_s", "end_reason")
 
 
