@@ -106,8 +106,15 @@ def analyse(name, kind, run_h5, lumped_h5, wall_s, video_ok):
     from sph import lumped
     from frontrheo.theory import Channel
 
+    from frontrheo.errors import FrontrheoError
+
     run = read_run(run_h5)
-    comp = compare(run_h5)
+    video_error = None
+    try:
+        comp = compare(run_h5)
+    except FrontrheoError as exc:  # the image pipeline failed on the video: say so, analyse the trace
+        video_error = f"{type(exc).__name__}: {exc}"
+        comp = compare(_strip_video(run_h5))
     with h5py.File(run_h5, "r") as f:
         a = dict(f.attrs)
         xv = f["trace/x_volume_m"][()] if "trace/x_volume_m" in f else None
@@ -149,7 +156,7 @@ def analyse(name, kind, run_h5, lumped_h5, wall_s, video_ok):
         "inlet_probe_over_p_in": float(np.sum(probe[ok]) / np.sum(p_in[ok])) if ok.any() else np.nan,
         "mean_velocity_mm_s": float(np.mean(diag["buffer_velocity_m_per_s"]) * 1e3),
         "reynolds_max": float(np.nanmax(diag["reynolds"])), "detached_max": int(a["detached_particles_max"]),
-        "input_K": K, "input_n": n,
+        "input_K": K, "input_n": n, "video_error": video_error,
     }
     if lumped_h5 is not None:
         row["lumped_x_end_mm"] = float(read_run(lumped_h5).x_m[-1] * 1e3)
@@ -284,6 +291,19 @@ def main(argv=None):
     for nrow in notes + failures:
         print(nrow)
     return 1 if failures else 0
+
+
+def _strip_video(run_h5):
+    import shutil
+
+    import h5py
+
+    bare = run_h5.with_name(run_h5.stem + "_novideo.h5")
+    shutil.copyfile(run_h5, bare)
+    with h5py.File(bare, "r+") as f:
+        for k in [k for k in f.attrs if k.startswith("video_")]:
+            del f.attrs[k]
+    return bare
 
 
 def _volume_copy(run_h5):

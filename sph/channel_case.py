@@ -23,6 +23,7 @@
     contact_angle = "30deg"      # (both or neither; optional)
 
     [output]                     # optional
+    front = "leading-edge"       # what /trace/x_m holds: "leading-edge" (thesis) or "volume"
     trace_interval = "0s"        # between front samples in /trace (0: every step)
     snapshot_interval = "10ms"   # between particle snapshots (sph2d, sph3d)
 
@@ -50,6 +51,7 @@ from frontrheo.units import parse_quantity, ureg
 from .case import CaseError
 
 MODELS = ("lumped", "sph2d", "sph3d")
+FRONTS = ("leading-edge", "volume")
 GENERATORS = {"lumped": "lumped", "sph2d": "sph-2d", "sph3d": "sph-3d"}
 
 
@@ -102,6 +104,7 @@ class ChannelSolver:
 class ChannelOutput:
     trace_interval: float = 0.0
     snapshot_interval: float | None = None
+    front: str = "leading-edge"
 
 
 @dataclass(frozen=True)
@@ -143,7 +146,7 @@ class ChannelCase:
             "case_fluid_density_kg_m3": f.density,
             "case_fluid_surface_tension_N_m": nan if f.surface_tension is None else f.surface_tension,
             "case_fluid_contact_angle_deg": nan if f.contact_angle is None else math.degrees(f.contact_angle),
-            "case_trace_interval_s": o.trace_interval,
+            "case_trace_interval_s": o.trace_interval, "case_front": o.front,
             "case_snapshot_interval_s": nan if o.snapshot_interval is None else o.snapshot_interval,
             **{f"case_solver_{k}": (nan if v is None else v) for k, v in asdict(s).items()},
         }
@@ -274,9 +277,12 @@ def parse_channel_case(data: dict, source: str = "case", text: str = "") -> Chan
     fluid = ChannelFluid(fmodel, K, n, density, gamma, theta)
 
     where = f"{source}: [output]"
-    out = _table(data, "output", {"trace_interval", "snapshot_interval"}, source, required=False)
+    out = _table(data, "output", {"trace_interval", "snapshot_interval", "front"}, source, required=False)
     output = ChannelOutput(_q(out, "trace_interval", "time", where, required=False) or 0.0,
-                           _q(out, "snapshot_interval", "time", where, required=False))
+                           _q(out, "snapshot_interval", "time", where, required=False),
+                           out.get("front", "leading-edge"))
+    if output.front not in FRONTS:
+        raise CaseError(f"{where}: front must be one of {', '.join(FRONTS)}, got {output.front!r}")
     if output.trace_interval < 0 or (output.snapshot_interval is not None and not output.snapshot_interval > 0):
         raise CaseError(f"{where}: trace_interval must be ≥ 0 and snapshot_interval > 0")
 

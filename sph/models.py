@@ -7,8 +7,9 @@ writing a run.h5 that frontrheo reads unchanged (frontrheo.runfile contract).
   as ``sph run`` (sph.output: /diagnostics, /snapshots, every parameter as an attribute) plus
   the contract (/trace every step, height_m, ..., generator "sph-2d" or "sph-3d"), and
   /trace/x_volume_m: the liquid volume in the channel over its cross-section, the column
-  length of a flat front (what the lumped model describes; the leading edge x_m leads it by
-  the front's depth).
+  length of a flat front (what the lumped model describes), and /trace/x_edge_m, the leading
+  edge (thesis method, sph.front), which leads the column by the front's depth. /trace/x_m
+  is one of the two, as ``[output] front`` says ("leading-edge" by default).
 
 The trace's clock is the lumped model's (``trace_time_offset_s`` = t_lumped(x0) added to the
 solver time; /diagnostics keep the solver time). Every case key is a root attribute (``case_*``, SI); ``case_toml`` holds the file as written.
@@ -187,10 +188,13 @@ class ChannelSimulation:
                 xv_list.append((m_fluid - scene.inlet.mass) * to_column)
             wall = time.perf_counter() - wall0
             g = case.geometry
-            run = RunFile(np.array(t_list), np.array(x_list), g.height, g.width, g.pressure, g.tubes,
+            edge, volume = np.array(x_list), np.array(xv_list)
+            x_m = volume if case.output.front == "volume" else edge
+            run = RunFile(np.array(t_list), x_m, g.height, g.width, g.pressure, g.tubes,
                           case.fluid.contract(), case.generator, __version__)
             write_contract(w.file, run)
-            w.file.create_dataset("trace/x_volume_m", data=np.array(xv_list))
+            w.file.create_dataset("trace/x_volume_m", data=volume)
+            w.file.create_dataset("trace/x_edge_m", data=edge)
             w.file.attrs.update({"wall_time_s": wall, "steps": solver.steps, "end_reason": reason,
                                  "detached_particles_max": scene.detached_max,
                                  "neighbour_builds": solver.grid.builds})

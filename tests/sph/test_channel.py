@@ -222,3 +222,17 @@ def test_render_cli_units_and_size(tmp_path):
     assert (cap.get(cv2.CAP_PROP_FRAME_WIDTH), cap.get(cv2.CAP_PROP_FRAME_HEIGHT)) == (640, 480)
     assert main(["render", str(run), "-o", str(video), "--size", "640", "--quiet"]) == 1
     assert main(["render", str(run), "-o", str(video), "--scale", "150", "--quiet"]) == 1
+
+
+def test_front_key_selects_the_trace(tmp_path):
+    from sph.models import run_channel
+
+    case = parse_case(_case(spacing="30um", end_position="0.4mm", channel__length="1mm",
+                            channel__tube=["6cm:250um"], output={"front": "volume"}), "case")
+    out = tmp_path / "vol.h5"
+    run_channel(case, out, init=False)
+    with h5py.File(out, "r") as f:
+        np.testing.assert_array_equal(f["trace/x_m"][()], f["trace/x_volume_m"][()])
+        assert f.attrs["case_front"] == "volume" and "trace/x_edge_m" in f
+    with pytest.raises(CaseError, match="front must be one of"):
+        parse_case(_case(output={"front": "tip"}), "case")
