@@ -139,6 +139,7 @@ class _Tracker:
         self.lead_s = None  # last coarse leading edge, small oriented px
         self.v_s = 0.0  # coarse velocity, small px per frame
         self.last_k = -1
+        self.detections = 0  # frames in which the front blob was found
         self.contrast = None
         self.end_reason = "end of recording"
         self.overlay: Overlay | None = None
@@ -190,16 +191,15 @@ class _Tracker:
         if coarse_u >= self.w - 1 - (self.s.edge_reach_px + ds + 2):
             self.end_reason = f"front left the view at frame {k}"
             return False
-        if self.s.refine:
-            tip_u, tip_err = self._refine(sub, coarse_u, k, image)
-        else:
-            tip_u, tip_err = coarse_u, ds / np.sqrt(12.0)
+        tip = self._refine(sub, coarse_u, k, image) if self.s.refine else (coarse_u, ds / np.sqrt(12.0))
         if self.lead_s is not None:
             self.v_s = 0.5 * self.v_s + 0.5 * (lead_s - self.lead_s) / (k - self.last_k)
         self.lead_s, self.last_k = lead_s, k
-        self.frames.append(k)
-        self.x.append(tip_u + 0.5)
-        self.err.append(tip_err)
+        self.detections += 1
+        if tip is not None:  # None: not refinable yet (entering front): no position rather than a coarse one
+            self.frames.append(k)
+            self.x.append(tip[0] + 0.5)
+            self.err.append(tip[1])
         return True
 
     def _trained_model(self):
@@ -241,7 +241,7 @@ class _Tracker:
         if candidates.size == 0:
             return None
         lead = np.array([self._robust_lead(labels == i + 1) for i in candidates])
-        if self.lead_s is not None and len(self.x) >= 3:
+        if self.lead_s is not None and self.detections >= 3:
             dk = k - self.last_k
             predicted = self.lead_s + self.v_s * dk
             gate = 4.0 + 2.0 * abs(self.v_s) * dk
@@ -261,7 +261,8 @@ class _Tracker:
         return float(np.percentile(ends, 90))
 
     def _refine(self, sub: np.ndarray, coarse_u: float, k: int, image: np.ndarray):
-        """Sub-pixel leading edge and its standard error, oriented full-res u."""
+        """Sub-pixel leading edge and its standard error (oriented full-res u), or None while
+        the liquid's grey level cannot be measured yet or too few rows show an edge."""
         s = self.s
         reach = s.edge_reach_px
         if self.direction == "right-to-left":
@@ -272,7 +273,7 @@ class _Tracker:
         lo = int(max(coarse_u - self.meniscus_px, 0))
         hi = int(min(coarse_u + s.downscale + reach + 2, self.w))
         if contrast is None or hi - lo < 2 * reach + 2:
-            return coarse_u, s.downscale / np.sqrt(12.0)
+            return None
         diff = sub[:, lo:hi].astype(np.float32) - bg[:, lo:hi]
         wet = cv2.blur(diff / contrast, (3, 1)) > 0.5
         has = wet.any(axis=1)
@@ -289,7 +290,7 @@ class _Tracker:
         rows = np.arange(self.sub_h, dtype=float)[has]
         tip, err, used = _parabola_tip(rows, edges[has])
         if not np.isfinite(tip):
-            return coarse_u, s.downscale / np.sqrt(12.0)
+            return None
         self._keep_overlay(k, image, rows[used], edges[has][used], tip)
         return tip, err
 
