@@ -215,40 +215,44 @@ def plot(table: pd.DataFrame, d: dict, path: Path, title: str) -> None:
 
     panels = [(rule, cfl) for rule in ("scene", "fixed") for cfl in sorted(table["cfl"].unique())
               if ((table["c0_rule"] == rule) & (table["cfl"] == cfl)).any()]
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.8 * len(panels), 4), squeeze=False, sharey=True)
+    grid = table[table["c0_rule"] != "shipped"]
+    spacings = sorted(grid["spacing_um"].unique(), reverse=True)  # coarse at the bottom
+    level = {ds: k for k, ds in enumerate(spacings)}
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.9 * len(panels), 4.2), squeeze=False, sharey=True)
     for ax, (rule, cfl) in zip(axes[0], panels):
-        g = table[(table["c0_rule"] == rule) & (table["cfl"] == cfl)]
+        g = grid[(grid["c0_rule"] == rule) & (grid["cfl"] == cfl)]
+        y = g["spacing_um"].map(level)
         for status, color in STATUS_COLORS.items():
-            s = g[g["status"] == status]
-            if len(s):
-                ax.scatter(s["pressure_Pa"], s["spacing_um"], s=160, marker="s", color=color, label=status,
-                           edgecolor="k")
-        s = g[g["status"] == "not run"]
-        if len(s):
-            ax.scatter(s["pressure_Pa"], s["spacing_um"], s=160, marker="s", facecolor="none", edgecolor="grey",
+            s = g["status"] == status
+            if s.any():
+                ax.scatter(g["pressure_Pa"][s], y[s], s=260, marker="s", color=color, label=status, edgecolor="k")
+        s = g["status"] == "not run"
+        if s.any():
+            ax.scatter(g["pressure_Pa"][s], y[s], s=260, marker="s", facecolor="none", edgecolor="grey",
                        label="not run")
-        for r in g.itertuples():
+        for r, yi in zip(g.itertuples(), y):
             if np.isfinite(r.rms_um):
-                ax.annotate(f"{r.rms_um:.0f}", (r.pressure_Pa, r.spacing_um), fontsize=6, ha="center",
-                            va="center", xytext=(0, -14), textcoords="offset points")
-        if cfl == d["cfl"] and rule == "scene":
-            ax.scatter([d["pressure_Pa"]], [d["spacing_um"]], marker="*", s=220, color="white", edgecolor="k",
-                       zorder=4, label="shipped default")
-        ax.set(xscale="log", xlabel="inlet pressure ΔP [Pa]",
+                ax.annotate(f"{r.rms_um:.0f}", (r.pressure_Pa, yi), fontsize=6, ha="center", va="center")
+        if cfl == d["cfl"] and rule == "scene" and d["spacing_um"] in level:
+            ax.scatter([d["pressure_Pa"]], [level[d["spacing_um"]] + 0.35], marker="*", s=160, color="white",
+                       edgecolor="k", zorder=4, label="shipped default")
+        ax.set(xscale="log", xlabel="inlet pressure ΔP [Pa]", ylim=(-0.6, len(spacings) - 0.4),
                title=f"cfl = {cfl:g}, " + ("the scene's c0" if rule == "scene" else "c0 fixed at its 300 Pa value"))
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].set_ylabel("particle spacing [µm] (label: x(t) RMS vs lumped, µm)")
+        ax.set_title(ax.get_title(), fontsize=9)
+        ax.grid(True, which="major", alpha=0.3)
+    axes[0][0].set_yticks(range(len(spacings)), [f"{ds:g}" for ds in spacings])
+    axes[0][0].set_ylabel("particle spacing [µm]")
     handles = {}
     for ax in axes[0]:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
-    axes[0][-1].legend(handles.values(), handles.keys(), fontsize=7, loc="upper left")
+    fig.legend(handles.values(), handles.keys(), fontsize=7, loc="lower right", ncol=len(handles), markerscale=0.6)
     ship = table[table["c0_rule"] == "shipped"]
     if len(ship):
         fig.text(0.01, 0.01, "example cases as shipped: " + "; ".join(
             f"{r.point.removeprefix('shipped_')} ({r.spacing_um:g} µm, {r.pressure_Pa:g} Pa): {r.status}"
             for r in ship.itertuples()), fontsize=7)
-    fig.suptitle(title, fontsize=9)
+    fig.suptitle(title + " — numbers: x(t) RMS against the lumped curve [µm]", fontsize=9)
     fig.tight_layout(rect=(0, 0.04, 1, 0.94))
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -8,7 +8,8 @@ with ``model = "lumped"``, ``sph2d`` at the spacings of :data:`SPACINGS_2D` and 
 
 * particles (fluid + wall), steps, wall time of the solver loop and of the whole process [s]
   (Taichi start-up and kernel compilation included);
-* the front x(t) (leading edge, run.h5 ``/trace``) against the lumped curve of the same
+* the front x(t) (run.h5 ``/trace/x_m``, the leading edge as the base cases' ``[output]
+  front`` says) against the lumped curve of the same
   fidelity (sph.lumped: f = 1 for the 2-D slice, f(α) in 3D, the case's tube and p_c):
   RMS error [µm] and R² over every trace sample, and the same for the volume front
   (``/trace/x_volume_m``, the column length of a flat front);
