@@ -24,6 +24,14 @@ bench: $(STAMP)
 	$(BIN)/python pipelines/analyze_benchmark.py --out results/bench
 	$(BIN)/python pipelines/tracking_speed_accuracy.py --out results/bench
 	$(BIN)/python pipelines/tracking_failure_map.py --out results/bench
+	$(BIN)/python pipelines/batch_timing.py --repeat 3
+	$(BIN)/python pipelines/sph_benchmark.py
+	$(BIN)/python pipelines/sph_poiseuille.py
+	$(BIN)/python pipelines/sph_hydrostatic.py
+	$(BIN)/python pipelines/sph_surface_tension.py
+	$(BIN)/python pipelines/sim_vs_theory.py
+	$(BIN)/python pipelines/sph_speed_accuracy.py --out results/bench
+	$(BIN)/python pipelines/sph_failure_map.py --out results/bench
 
 clean:
 	rm -rf results .pytest_cache
