@@ -342,6 +342,7 @@ def plot(table: pd.DataFrame, path: Path, title: str) -> None:
         order = np.argsort(x.to_numpy()[front])
         ax.step(x.to_numpy()[front][order], y.to_numpy()[front][order], where="post", color="k", lw=1, ls="--",
                 label="Pareto front (leading edge)")
+        ax.scatter(x.to_numpy()[front], y.to_numpy()[front], facecolor="none", edgecolor="k", s=130, zorder=4)
         ax.set(xscale="log", yscale="log", xlabel="solver wall time [s]", ylabel=label)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].scatter([], [], color="k", label="leading edge (run.h5 /trace)")
