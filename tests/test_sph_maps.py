@@ -1,7 +1,7 @@
 """Smoke test of the channel scene's speed/accuracy and failure-map pipelines (--quick).
 
 Runs pipelines/sph_speed_accuracy.py and pipelines/sph_failure_map.py with ``--quick``
-(three short sph2d runs at 30 µm plus the lumped model, ~45 s on 2 cores) and checks what
+(three short sph2d runs at 30 µm plus the lumped model, 20–45 s on 2 shared cores) and checks what
 they write; never a time.
 """
 import json
