@@ -348,31 +348,34 @@ def _with_scatter(frames, x: np.ndarray, err: np.ndarray) -> np.ndarray:
 def _parabola_tip(rows: np.ndarray, edges: np.ndarray, passes: int = 3):
     """Maximum of a robust parabola edge(row) over the rows, with its standard error.
 
-    Returns (tip, stderr, mask of the rows used); (nan, nan, mask) with too few rows.
+    Least squares by the 3×3 normal equations, refitted without rows more than 3 MAD (at
+    least 0.3 px) off, up to ``passes`` times. Returns (tip, stderr, mask of the rows used);
+    (nan, nan, mask) with fewer than 8 rows.
     """
     used = np.ones(rows.size, bool)
     if rows.size < 8:
         return np.nan, np.nan, used
-    r0 = rows.mean()
-    y = rows - r0
+    y = rows - rows.mean()
     A = np.stack([y**2, y, np.ones_like(y)], axis=1)
+
+    def fit(mask):
+        normal = A[mask].T @ A[mask]
+        return np.linalg.solve(normal, A[mask].T @ edges[mask]), normal
+
+    coef, normal = fit(used)
     for _ in range(passes):
-        coef, *_ = np.linalg.lstsq(A[used], edges[used], rcond=None)
         res = edges - A @ coef
         mad = 1.4826 * np.median(np.abs(res[used]))
         new = np.abs(res) <= max(3.0 * mad, 0.3)
         if new.sum() < 8 or np.array_equal(new, used):
-            used = new if new.sum() >= 8 else used
             break
         used = new
-    coef, *_ = np.linalg.lstsq(A[used], edges[used], rcond=None)
+        coef, normal = fit(used)
     a, b, _ = coef
     y_lo, y_hi = y[used].min(), y[used].max()
     candidates = [y_lo, y_hi] + ([-b / (2 * a)] if a < 0 and y_lo < -b / (2 * a) < y_hi else [])
     y_tip = max(candidates, key=lambda yy: np.polyval(coef, yy))
     a_tip = np.array([y_tip**2, y_tip, 1.0])
     res = edges[used] - A[used] @ coef
-    dof = max(used.sum() - 3, 1)
-    sigma2 = float(res @ res) / dof
-    cov = sigma2 * np.linalg.pinv(A[used].T @ A[used])
-    return float(a_tip @ coef), float(np.sqrt(a_tip @ cov @ a_tip)), used
+    sigma2 = float(res @ res) / max(used.sum() - 3, 1)
+    return float(a_tip @ coef), float(np.sqrt(sigma2 * (a_tip @ np.linalg.solve(normal, a_tip)))), used
