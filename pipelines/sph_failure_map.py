@@ -184,6 +184,7 @@ def edges(table: pd.DataFrame) -> pd.DataFrame:
 def margin(table: pd.DataFrame, edge: pd.DataFrame, d: dict) -> dict:
     """Where the shipped defaults sit against the measured edges."""
     m_shipped = {r.point: r.status for r in table[table["c0_rule"] == "shipped"].itertuples()}
+    fixed = edge[(edge["c0_rule"] == "fixed") & (edge["spacing_um"] == d["spacing_um"]) & (edge["cfl"] == d["cfl"])]
     edge, table = edge[edge["c0_rule"] == "scene"], table[table["c0_rule"] == "scene"]
     at = edge[(edge["spacing_um"] == d["spacing_um"]) & (edge["cfl"] == d["cfl"])]
     m = {"defaults": d}
@@ -192,7 +193,13 @@ def margin(table: pd.DataFrame, edge: pd.DataFrame, d: dict) -> dict:
         m["pressure_edge_Pa"] = e["edge_pressure_Pa"]
         m["pressure_edge_is_bound"] = bool(e["first_failure"].startswith("none"))
         m["pressure_margin_factor"] = e["edge_pressure_Pa"] / d["pressure_Pa"]
-        m["first_failure_at_default_spacing"] = f"{e['first_failure']} at {e['first_failure_Pa']:g} Pa"
+        m["first_failure_at_default_spacing"] = (f"none up to {e['largest_tested_Pa']:g} Pa"
+                                                 if m["pressure_edge_is_bound"] else
+                                                 f"{e['first_failure']} at {e['first_failure_Pa']:g} Pa")
+    if len(fixed):
+        e = fixed.iloc[0]
+        m["fixed_c0_pressure_edge_Pa"] = e["edge_pressure_Pa"]
+        m["fixed_c0_first_failure"] = f"{e['first_failure']} at {e['first_failure_Pa']:g} Pa"
     at_p = table[(table["pressure_Pa"] == d["pressure_Pa"]) & (table["cfl"] == d["cfl"])]
     ok = at_p[at_p["status"] == "ok"]["spacing_um"]
     m["spacings_tested_um"] = sorted(at_p["spacing_um"].unique().tolist())
