@@ -42,6 +42,7 @@ class FrameSource:
     fps: float | None
     width: int
     height: int
+    codec: str = ""  # the container's FourCC, e.g. "MJPG"
     truncated: bool = False
     frames_read: int = 0
 
@@ -57,12 +58,21 @@ class FrameSource:
 
     def _iter_video(self):
         cap = cv2.VideoCapture(str(self.path))
+        # MJPG: take the JPEG packets as they are and decode them straight to grey, which
+        # skips the chroma planes and the colour conversion (about twice as fast)
+        packets = self.codec == "MJPG" and cap.set(cv2.CAP_PROP_FORMAT, -1)
         try:
             while True:
                 ok, frame = cap.read()
                 if not ok:
                     break
-                yield _to_gray(frame)
+                if packets:
+                    frame = cv2.imdecode(frame.reshape(-1), cv2.IMREAD_GRAYSCALE)
+                    if frame is None:  # a damaged packet ends the recording, as a truncation does
+                        break
+                    yield frame
+                else:
+                    yield _to_gray(frame)
         finally:
             cap.release()
 
@@ -119,10 +129,12 @@ def open_frames(path: str | Path) -> FrameSource:
             raise VideoError(f"{path}: not a video OpenCV can decode (corrupt or unsupported)")
         fps = cap.get(cv2.CAP_PROP_FPS)
         n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+        fourcc = int(cap.get(cv2.CAP_PROP_FOURCC))
     finally:
         cap.release()
     h, w = frame.shape[:2]
-    return FrameSource(path, "video", max(n, 0), fps if fps and fps > 0 else None, w, h)
+    codec = "".join(chr((fourcc >> (8 * i)) & 0xFF) for i in range(4)).strip("\x00 ")
+    return FrameSource(path, "video", max(n, 0), fps if fps and fps > 0 else None, w, h, codec)
 
 
 def _open_tiff(path: Path) -> FrameSource:
