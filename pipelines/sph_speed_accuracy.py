@@ -279,7 +279,8 @@ def pareto(time_s: np.ndarray, error: np.ndarray) -> np.ndarray:
 
 
 def machine() -> str:
-    """CPU model, core count and load, for the record."""
+    """CPU model, core count and the load now (when the table is written: with ``--resume``
+    not the load the kept points were measured at), for the record."""
     import os
 
     cpu = "unknown CPU"
@@ -288,7 +289,7 @@ def machine() -> str:
             cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    return f"{cpu}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}"
+    return f"{cpu}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f} when written"
 
 
 # ---------------------------------------------------------------------------------- sweep
