@@ -339,7 +339,7 @@ def plot(table: pd.DataFrame, path: Path, title: str) -> None:
             lab = r["model"] if r["model"] == "lumped" else f"{r['spacing_um']:g} µm"
             ax.annotate(lab + (" (0)" if r[col] == 0 else ""), (xi, yi), fontsize=7,
                         xytext=(5, 4 if k % 2 else -10), textcoords="offset points")
-        front = pareto(x.to_numpy(), y.to_numpy()) & (ok["model"] != "lumped").to_numpy()
+        front = pareto(np.where(ok["model"] != "lumped", x, np.nan), y.to_numpy())
         order = np.argsort(x.to_numpy()[front])
         ax.step(x.to_numpy()[front][order], y.to_numpy()[front][order], where="post", color="k", lw=1, ls="--",
                 label="Pareto front (leading edge)")
