@@ -205,10 +205,11 @@ def run_point(name: str, data: dict, workdir: Path, timeout: float, resume: bool
 
 # ---------------------------------------------------------------------------------- scoring
 def _quality(data, model) -> tuple[float, float]:
-    """RMS error [m] and R² of ``data`` against ``model``."""
-    data, model = np.asarray(data, float), np.asarray(model, float)
-    ss = float(np.sum((data - model) ** 2))
-    return math.sqrt(ss / len(data)), 1.0 - ss / float(np.sum((data - data.mean()) ** 2))
+    """RMS error [m] and R² of ``data`` against ``model`` (frontrheo's fit_quality)."""
+    from frontrheo.fitting import fit_quality
+
+    r2, mse = fit_quality(np.asarray(data, float), np.asarray(model, float))
+    return math.sqrt(mse), r2
 
 
 def _eta(trace, setup) -> float:
