@@ -72,7 +72,9 @@ def plot_flow_curve(ax, rh: Rheology, label: str = "γ̇_w (Rabinowitsch–Moone
         return
     ax.errorbar(seg["gamma_w_1_s"], seg["tau_w_Pa"], xerr=seg["gamma_w_err_1_s"], yerr=seg["tau_w_err_Pa"],
                 fmt="o", color=color, label=label)
-    ax.plot(seg["gamma_a_1_s"], seg["tau_w_Pa"], "o", mfc="none", color=color, alpha=0.5, label="γ̇_a")
+    shown = "γ̇_a" in ax.get_legend_handles_labels()[1]  # one legend entry when curves are overlaid
+    ax.plot(seg["gamma_a_1_s"], seg["tau_w_Pa"], "o", mfc="none", color=color, alpha=0.5,
+            label=None if shown else "γ̇_a")
     fc = rh.fits.get("flow_curve")
     if model and fc is not None:
         g = np.geomspace(seg["gamma_a_1_s"].min() * 0.9, seg["gamma_w_1_s"].max() * 1.1, 50)

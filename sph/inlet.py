@@ -30,7 +30,6 @@ spacing of the inlet plane, and reported next to p_in in the diagnostics.
 
 import math
 
-import numpy as np
 import taichi as ti
 
 from .particles import ParticleType

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from frontrheo.theory import Channel, Tube, _coefficients, pressure_drops
+from frontrheo.theory import Channel, _coefficients, pressure_drops
 
 
 def coefficients(n: float, channel: Channel, tubes, slice_: bool = False) -> tuple[float, float]:

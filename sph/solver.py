@@ -36,7 +36,7 @@ mechanical pressure of the droplet diagnostics, and the surface indicator h |Σ_
 
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import taichi as ti

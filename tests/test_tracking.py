@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from recordings import SMALL, WATER_150, make_recording, tracking_error
+from recordings import SMALL, make_recording, tracking_error
 from frontrheo.analysis import analyze_video
 from frontrheo.calibration import find_channel
 from frontrheo.errors import TrackingError
