@@ -8,7 +8,13 @@ potential, anti-clumping), kick and the Δt reductions, including the per-step r
 The baseline does the same physics with numpy on the pairs from scipy.spatial.cKDTree
 (query_pairs), vectorised with np.add.at — already far faster than per-particle Python loops.
 
+Each size runs at the thesis' smoothing length h = 1.8 ds (~40 neighbours in 2D, ~180 in 3D)
+and at h = 1.3 ds (~20 and ~75): the cost of a step is nearly proportional to the neighbour
+count, and the accuracy each buys is measured by `sph_poiseuille.py --h-ratio` and
+`sph_hydrostatic.py --h-ratio`.
+
     python pipelines/sph_benchmark.py [--quick] [--arch cpu|gpu] [--precision f64|f32]
+                                      [--h-ratio 1.8,1.3]
 
 No GPU is used unless --arch gpu is given (and one is present).
 """
@@ -26,19 +32,20 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
-def droplet_data(dim, n_side, spacing=2e-5):
+def droplet_data(dim, n_side, spacing=2e-5, h_ratio=1.8):
     return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": 1.0,
             "fluid": {"density": 998.0, "viscosity": 1e-3, "surface_tension": 0.0728},
-            "output": {"snapshot_interval": 1.0}, "droplet": {"shape": "box", "size": n_side * spacing}}
+            "output": {"snapshot_interval": 1.0}, "droplet": {"shape": "box", "size": n_side * spacing},
+            "solver": {"h_ratio": h_ratio}}
 
 
-def time_sph(dim, n_side, steps, repeats):
+def time_sph(dim, n_side, steps, repeats, h_ratio=1.8):
     import taichi as ti
 
     from sph.case import parse_case
     from sph.simulation import Simulation
 
-    sim = Simulation(parse_case(droplet_data(dim, n_side)))
+    sim = Simulation(parse_case(droplet_data(dim, n_side, h_ratio=h_ratio)))
     solver = sim.solver
     solver.initialise()
     for _ in range(3):  # compile and warm up
@@ -53,7 +60,7 @@ def time_sph(dim, n_side, steps, repeats):
         best = min(best, (time.perf_counter() - t0) / steps)
         best_cpu = min(best_cpu, (time.process_time() - c0) / steps)
     neighbours = float(solver.grid.n_neighbours.to_numpy()[:solver.f.n].mean())
-    return {"dim": dim, "n": solver.n_fluid, "ns_per_particle_step": best / solver.n_fluid * 1e9,
+    return {"dim": dim, "n": solver.n_fluid, "h_ratio": h_ratio, "ns_per_particle_step": best / solver.n_fluid * 1e9,
             "cpu_ns_per_particle_step_per_core": best_cpu / os.cpu_count() / solver.n_fluid * 1e9,
             "s_per_step": best, "neighbours": neighbours,
             "neighbours_within_support": float(sim.sample()["neighbours_mean"]),
@@ -116,26 +123,29 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="~2.5 K and ~10 K particles, fewer steps")
     ap.add_argument("--arch", choices=("cpu", "gpu"), default="cpu")
     ap.add_argument("--precision", choices=("f64", "f32"), default="f64")
+    ap.add_argument("--h-ratio", default="1.8,1.3", help="comma-separated h/ds values")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_benchmark.json"))
     args = ap.parse_args(argv)
     from sph.cli import init_taichi
 
     init_taichi(args.arch, args.precision)
     sizes = {2: (50, 100), 3: (14, 22)} if args.quick else {2: (100, 316), 3: (22, 46)}
+    ratios = [float(v) for v in args.h_ratio.split(",")]
     rows = []
     for dim in (2, 3):
-        for n_side in sizes[dim]:
-            n = n_side**dim
-            steps = max(5, min(50, int(4e6 / n)))
-            r = time_sph(dim, n_side, steps, repeats=3)
-            r.update(code=f"sph ({args.arch}, {args.precision})")
-            rows.append(r)
-            print(f"{dim}D N={r['n']:7d}: {r['ns_per_particle_step']:8.1f} ns/particle/step wall "
-                  f"({r['s_per_step']*1e3:.2f} ms/step; CPU time / {os.cpu_count()} cores: "
-                  f"{r['cpu_ns_per_particle_step_per_core']:.1f} ns), "
-                  f"{r['neighbours_within_support']:.1f} neighbours within 2h "
-                  f"({r['neighbours']:.1f} listed), lists rebuilt on {100*r['list_rebuild_fraction']:.0f} % "
-                  "of steps", flush=True)
+        for h_ratio in ratios:
+            for n_side in sizes[dim]:
+                n = n_side**dim
+                steps = max(5, min(50, int(4e6 / n)))
+                r = time_sph(dim, n_side, steps, repeats=5, h_ratio=h_ratio)
+                r.update(code=f"sph ({args.arch}, {args.precision})")
+                rows.append(r)
+                print(f"{dim}D h={h_ratio:g}ds N={r['n']:7d}: {r['ns_per_particle_step']:8.1f} ns/particle/step wall "
+                      f"({r['s_per_step']*1e3:.2f} ms/step; CPU time / {os.cpu_count()} cores: "
+                      f"{r['cpu_ns_per_particle_step_per_core']:.1f} ns), "
+                      f"{r['neighbours_within_support']:.1f} neighbours within 2h "
+                      f"({r['neighbours']:.1f} listed), lists rebuilt on {100*r['list_rebuild_fraction']:.0f} % "
+                      "of steps", flush=True)
         n_side = sizes[dim][0] if args.quick else (50 if dim == 2 else 14)
         base = time_kdtree(dim, n_side, 3)
         base.update(code="numpy + scipy cKDTree")

@@ -1,7 +1,7 @@
 """Hydrostatic column in an open tank of wall particles: pressure profile, density error,
 leak check and kinetic-energy decay, 2D at two resolutions and 3D.
 
-    python pipelines/sph_hydrostatic.py [--quick] [--out results/sph_hydrostatic]
+    python pipelines/sph_hydrostatic.py [--quick] [--h-ratio 1.8] [--out results/sph_hydrostatic]
 
 H = 1 mm, tank 1 mm wide, ρ0 = 1000 kg/m³, μ = 0.01 Pa·s, g = 9.81 m/s². The pressure error is
 max |⟨p⟩_bin − ρ g (H − z)| / (ρ g H) over bins of 2 ds below the kernel-truncated top (2h).
@@ -22,13 +22,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
-def run(dim, per_height, end):
+def run(dim, per_height, end, h_ratio=1.8):
     from sph.case import parse_case
     from sph.particles import ParticleType
     from sph.simulation import Simulation
 
     data = tomllib.loads((ROOT / "sph" / "cases" / f"hydrostatic{dim}d.toml").read_text())
-    data.update(spacing=1e-3 / per_height, end_time=end)
+    data.update(spacing=1e-3 / per_height, end_time=end, solver={"h_ratio": h_ratio})
     sim = Simulation(parse_case(data))
     s, p = sim.solver, sim.case.scene_params
     s.initialise()
@@ -60,6 +60,7 @@ def run(dim, per_height, end):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--h-ratio", type=float, default=1.8, help="h/ds (thesis: 1.8)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_hydrostatic"))
     args = ap.parse_args(argv)
     import taichi as ti
@@ -70,9 +71,9 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     results = []
     for dim, per_height, end in plan:
-        r = run(dim, per_height, end)
+        r = run(dim, per_height, end, args.h_ratio)
         results.append(r)
-        print(f"{dim}D H/ds={per_height} (N={r['n_fluid']}, {r['steps']} steps, {r['wall_s']:.0f} s): "
+        print(f"{dim}D h/ds={args.h_ratio:g} H/ds={per_height} (N={r['n_fluid']}, {r['steps']} steps, {r['wall_s']:.0f} s): "
               f"pressure error {100*r['pressure_error']:.2f} % of ρgH, density error mean "
               f"{100*r['density_error_mean']:.3f} % max {100*r['density_error_max']:.3f} %, "
               f"KE final/peak {r['ke_final_over_peak']:.2e}, no leak", flush=True)

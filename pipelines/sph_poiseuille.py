@@ -1,7 +1,7 @@
 """Start-up plane Poiseuille flow (Morris et al. 1997) at three resolutions: relative L2 error of
 the velocity profile against the series solution at several times, and its convergence.
 
-    python pipelines/sph_poiseuille.py [--quick] [--out results/sph_poiseuille]
+    python pipelines/sph_poiseuille.py [--quick] [--h-ratio 1.8] [--out results/sph_poiseuille]
 
 d = 1 mm, ν = 1e-6 m²/s, F = 1e-4 m/s² (u_max = 1.25e-5 m/s), walls of wall particles
 (Adami BC), periodic along x. The benchmark resolution is d/ds = 40.
@@ -23,14 +23,14 @@ sys.path.insert(0, str(ROOT))
 TIMES = (0.05, 0.1, 0.2, 0.5, 1.0)
 
 
-def run(dim, per_gap, end):
+def run(dim, per_gap, end, h_ratio=1.8):
     from sph.case import parse_case
     from sph.particles import ParticleType
     from sph.scenes.poiseuille import poiseuille_velocity
     from sph.simulation import Simulation
 
     data = tomllib.loads((ROOT / "sph" / "cases" / f"poiseuille{dim}d.toml").read_text())
-    data.update(spacing=1e-3 / per_gap, end_time=end)
+    data.update(spacing=1e-3 / per_gap, end_time=end, solver={"h_ratio": h_ratio})
     sim = Simulation(parse_case(data))
     s, p, nu = sim.solver, sim.case.scene_params, sim.case.fluid.kinematic_viscosity
     s.initialise()
@@ -51,6 +51,7 @@ def run(dim, per_gap, end):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--h-ratio", type=float, default=1.8, help="h/ds (thesis: 1.8)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_poiseuille"))
     args = ap.parse_args(argv)
     import taichi as ti
@@ -62,11 +63,11 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     results, all_profiles = [], {}
     for dim, per_gap, end in plan:
-        r, prof = run(dim, per_gap, end)
+        r, prof = run(dim, per_gap, end, args.h_ratio)
         results.append(r)
         all_profiles[(dim, per_gap)] = prof
         errs = "  ".join(f"t={t:g}s: {100*e:.2f}%" for t, e in r["errors"].items())
-        print(f"{dim}D d/ds={per_gap:3d} (N={r['n_fluid']}, {r['steps']} steps, {r['wall_s']:.0f} s): {errs}",
+        print(f"{dim}D h/ds={args.h_ratio:g} d/ds={per_gap:3d} (N={r['n_fluid']}, {r['steps']} steps, {r['wall_s']:.0f} s): {errs}",
               flush=True)
     for dim in sorted({r["dim"] for r in results}):
         rs = [r for r in results if r["dim"] == dim]

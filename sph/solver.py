@@ -179,7 +179,8 @@ class Solver:
     def _force_task(self, i, j, r, r2, acc: ti.template()):
         kj = self.f.kind[j]
         mj = self.f.mass[j]
-        gf = self.kernel.grad_factor(ti.sqrt(r2))
+        rr = ti.sqrt(r2)
+        gf = self.kernel.grad_factor(rr)
         grad_w = gf * r
         press = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
         acc.a += press * r
@@ -190,7 +191,7 @@ class Solver:
         if ti.static(self.has_pair):
             eps = self.eps_table[acc.kind, kj]
             if eps != 0.0:
-                fw = self.kernel.value(ti.sqrt(r2)) / self.w_ds
+                fw = self.kernel.value(rr) / self.w_ds
                 fw2 = fw * fw
                 art = -mj * self.r_art * fw2 * fw2 * gf
                 acc.a += art * r

@@ -46,3 +46,30 @@ def test_column_at_rest():
     assert ke[-1] < 0.05 * ke.max()
     x = a["x"][fluid]
     assert np.all((x[:, 0] > 0) & (x[:, 0] < p.width) & (x[:, 1] > 0))
+
+
+def test_short_smoothing_length_steepens_the_column_by_the_gradient_normalisation():
+    """Where the fast setting fails: at h = 1.3 ds the symmetric pressure gradient sums to
+    1/C of the exact gradient on the particle lattice (C = 1.0375 in 2D, sph.viscosity
+    .gradient_correction; 1.0068 at h = 1.8 ds), so the column at rest carries a pressure
+    gradient C ρ g — 3.7 % too steep, beyond the 2 % profile target at any resolution."""
+    from sph.viscosity import gradient_correction
+
+    case = parse_case(example_case("hydrostatic2d.toml", spacing=5e-5, end_time=0.05,
+                                   solver={"h_ratio": 1.3}))
+    sim = Simulation(case)
+    sim.solver.initialise()
+    while sim.solver.t < case.end_time:
+        sim.solver.step()
+    a = sim.solver.f.to_numpy("x", "p", "kind")
+    fluid = a["kind"] == ParticleType.FLUID
+    p = case.scene_params
+    z, pr = a["x"][fluid, 1], a["p"][fluid]
+    below = z < p.height - 2 * sim.solver.config.h
+    slope = -np.polyfit(z[below], pr[below], 1)[0]
+    ratio = slope / (case.fluid.density * p.gravity)
+    correction = gradient_correction(case.spacing, sim.solver.config.h, 2)
+    assert abs(ratio - correction) < 0.01, (ratio, correction)  # measured 1.0325 vs 1.0375
+    err = pressure_profile_error(a["x"][fluid], pr, p.height, case.fluid.density * p.gravity,
+                                 case.spacing, sim.solver.config.h)
+    assert err > 0.02
