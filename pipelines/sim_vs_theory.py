@@ -4,8 +4,9 @@
                                       [--only water|power-law|3d]
 
 Water (η = 1 mPa·s, θ = 70°, tube 2 cm × 250 µm) in 150 and 300 µm × 1 mm channels at
-ΔP = 300, 400, 500 Pa (sph2d), a power-law liquid (K = 0.1 Pa·sⁿ, n = 0.6, no tube,
-100 Pa, sph2d) and the 300 µm / 300 Pa water case on the full cross-section (sph3d, coarse).
+ΔP = 300, 400, 500 Pa (sph2d), a power-law liquid (K = 0.1 Pa·sⁿ, n = 0.6, no tube, 30 Pa,
+prefilled to 1.2 mm and filled to 2.6 mm, sph2d at 20 µm: viscous, Re 0.6 → 0.1) and the
+300 µm / 300 Pa water case on the full cross-section (sph3d, coarse).
 Each case is run with ``sph run`` (and its ``model = "lumped"`` twin), rendered with
 ``sph render``, and analysed through frontrheo's ``compare`` (which treats a "sph-2d" slice as
 an infinitely wide channel, f = 1). Written to OUT:
@@ -50,9 +51,13 @@ def _toml_value(v):
     return repr(v)
 
 
-def case_text(name, model, spacing, end_position, height, pressure, tube, fluid, length, solver=None):
+def case_text(name, model, spacing, end_position, height, pressure, tube, fluid, length, solver=None,
+              start_position=None):
     lines = [f"# {name} (pipelines/sim_vs_theory.py)", 'scene = "channel"', f'model = "{model}"',
-             f'spacing = "{spacing}"', f'end_position = "{end_position}"', "", "[channel]",
+             f'spacing = "{spacing}"', f'end_position = "{end_position}"']
+    if start_position:
+        lines.append(f'start_position = "{start_position}"')
+    lines += ["", "[channel]",
              f'height = "{height}"', 'width = "1mm"', f'length = "{length}"', f'pressure = "{pressure}"',
              f"tube = {_toml_value(tube)}", "", "[fluid]"]
     lines += [f"{k} = {_toml_value(v)}" for k, v in fluid.items()]
@@ -73,9 +78,11 @@ def plan(quick: bool, spacing: str, only: str | None):
                 runs.append((f"water_{b}_{dp}", "water", dict(model="sph2d", spacing=spacing, end_position="4mm",
                              height=b, pressure=dp, tube=["2cm:250um"], fluid=WATER, length="4.5mm")))
     if only in (None, "power-law"):
-        runs.append(("powerlaw_300um_100Pa", "power-law", dict(model="sph2d", spacing=spacing, end_position="3mm",
-                     height="300um", pressure="100Pa", tube=[], fluid=POWER_LAW, length="3.5mm",
-                     solver={"shear_rate_min": "10/s", "shear_rate_max": "1e5/s"})))
+        # quasi-steady from the start (column inertia ρ x dU/dt ≤ 2 % of ΔP from x0 = 1.2 mm on;
+        # from 0.5 mm it is 30 % at first), at 20 µm (15 particles across) to keep it to ~2e5 steps
+        runs.append(("powerlaw_300um_30Pa", "power-law", dict(model="sph2d", spacing="20um", end_position="2.6mm",
+                     start_position="1.2mm", height="300um", pressure="30Pa", tube=[], fluid=POWER_LAW,
+                     length="3mm", solver={"shear_rate_min": "25/s", "shear_rate_max": "1e5/s"})))
     if only in (None, "3d"):
         runs.append(("water_300um_300Pa_3d", "3d", dict(model="sph3d", spacing="50um", end_position="2.5mm",
                      height="300um", pressure="300Pa", tube=["2cm:250um"], fluid=WATER, length="3mm")))
@@ -182,6 +189,9 @@ def figures(out, results):
     fig.savefig(out / "fig_x_t.png", dpi=130)
     plt.close(fig)
 
+    if not results:
+        print("no run finished:", *(f"{f['run']}: {f['error']}" for f in failures), sep="\n  ")
+        return 1
     table = pd.DataFrame([r["row"] for r in results])
     fig, ax = plt.subplots(figsize=(6, 4))
     for b, g in table[table["kind"] == "water"].groupby("height_um"):
@@ -272,6 +282,9 @@ def main(argv=None):
               f"{row['r2_volume_vs_lumped']:.4f}; η trace {row['eta_trace_mPa_s']}, video {row['eta_video_mPa_s']}; "
               f"n trace {row['n_trace']}, video {row['n_video']}", flush=True)
         results.append({"row": row, "seg": seg, "diag": diag, "run": run, "x_l": x_l, "xv": xv})
+    if not results:
+        print("no run finished:", *(f"{f['run']}: {f['error']}" for f in failures), sep="\n  ")
+        return 1
     table = pd.DataFrame([r["row"] for r in results])
     table.to_csv(out / "runs.csv", index=False, float_format="%.6g")
     pd.concat([r["seg"] for r in results]).to_csv(out / "segments.csv", index=False, float_format="%.6g")

@@ -7,10 +7,13 @@ clamped at zero (sph.eos, free surface) and nothing stops them drifting into the
 particles closer than d0 = ds/2 to a wall plane (where the lattice puts the first row, so a
 row at rest feels nothing) get a normal acceleration away from it,
 
-    a_n = A (1 − d/d0)²,    A = 200 U² / d0,
+    a_n = A (1 − d/d0)²,    A = max(200 U², 0.02 c0²) / d0,
 
-whose work over d0 (A d0/3) stops a particle arriving at 8 times the reference speed U. It
-acts on a handful of contact-line particles; the count is reported (``guard_particles``).
+whose work over d0 (A d0/3) stops a particle arriving at 8 times the reference speed U, and
+which outweighs four times the pressure gradient of a 1 % density error over a spacing
+(0.01 c0²/ds per unit mass) — the push a stiff fluid (large c0, slow flow: the viscous
+power-law case) gives a contact-line particle. It acts on a handful of contact-line
+particles; the count is reported (``guard_particles``).
 """
 import taichi as ti
 
@@ -19,17 +22,19 @@ from .particles import ParticleType
 REACH = 0.5
 #: guard strength in units of U²/d0
 STRENGTH = 200.0
+#: guard strength in units of c0²/d0
+PRESSURE_STRENGTH = 0.02
 
 
 @ti.data_oriented
 class WallGuard:
     """Planes: axis 1 at 0 and ``upper[0]`` (2D), and axis 2 at 0 and ``upper[1]`` (3D)."""
 
-    def __init__(self, fields, spacing: float, cross: tuple, speed: float):
+    def __init__(self, fields, spacing: float, cross: tuple, speed: float, sound_speed: float = 0.0):
         self.f = fields
         self.dim = fields.dim
         self.d0 = REACH * float(spacing)
-        self.A = STRENGTH * float(speed) ** 2 / self.d0
+        self.A = max(STRENGTH * float(speed) ** 2, PRESSURE_STRENGTH * float(sound_speed) ** 2) / self.d0
         self.upper = ti.Vector([0.0] + [float(c) for c in cross])
         self.active = ti.field(float, ())
 

@@ -14,10 +14,12 @@ tension or wetting is simulated). Each buffer particle gets the acceleration
 
 so the total body force on the buffer is p_in A: the buffer's momentum balance gives
 p(x = 0) = p_in − (M_buf/A) dU/dt. The buffer is a device, and its inertia is not the
-experiment's: a fraction β (``compensation``, 0.9 in the channel scene) of it is supplied
-by the body force too, a_in += β dU/dt (U's rate of change smoothed over ~20 steps), which
-leaves p(0) = p_in − (1 − β)(M_buf/A) dU/dt (β = 1, a massless buffer, would put an
-integrator with no damping in the loop). The walls exert no axial force on it (free
+experiment's (a pressure reservoir has none): the body force also supplies it, a_in +=
+a_ff, with a_ff the column's quasi-steady acceleration at its current length (``feedforward``,
+from the lumped model in the channel scene), which leaves p(0) = p_in − (M_buf/A)(dU/dt −
+a_ff), a residue of second order. A feedback on the measured dU/dt instead makes the buffer
+ring where nothing damps it (no tube): in a decelerating shear-thinning run, ±50 % swings
+of U that speed the flow up by 20–40 %. The walls exert no axial force on the buffer (free
 slip, pressure normal to the walls), so nothing else enters. This replaces the thesis'
 reservoir with a height-dependent body force (Eq. 5.2, f_h), which hid the imposed pressure:
 here ΔP in the case file is the experiment's ΔP.
@@ -44,16 +46,15 @@ class PressureInlet:
     """Body-force pressure inlet on the fluid at x < 0 of ``fields``.
 
     drive : ΔP + p_c [Pa];  tube_drop(U) : the tube's lumped pressure drop [Pa] at column
-    velocity U [m/s];  area : A [m, or m² in 3D];  spacing : ds [m] (probe half-width)
+    velocity U [m/s];  area : A [m, or m² in 3D];  spacing : ds [m] (probe half-width);
+    feedforward(M_buf) : the acceleration [m/s²] the buffer's inertia is compensated with,
+    given the buffer mass (None: none)
     """
 
     def __init__(self, fields, drive: float, tube_drop, area: float, spacing: float,
-                 compensation: float = 0.0, smoothing_steps: float = 20.0):
+                 feedforward=None):
         self.f = fields
-        self.beta = float(compensation)
-        self.smoothing = 1.0 / float(smoothing_steps)
-        self.du_dt = 0.0
-        self._last = None  # (t, U) of the previous step
+        self.feedforward = feedforward
         self.drive = float(drive)
         self.tube_drop = tube_drop
         self.area = float(area)
@@ -121,15 +122,11 @@ class PressureInlet:
         self.p_probe = float(out[3] / out[4]) if out[4] > 0 else math.nan
         self.p_in = self.drive - self.tube_drop(self.u)
 
-    def push(self, t: float) -> None:
-        """Measure, then add a_in to the buffer particles (after the solver's forces) at
-        solver time ``t``."""
+    def push(self) -> None:
+        """Measure, then add a_in to the buffer particles (after the solver's forces)."""
         self.measure()
         if self.mass <= 0:
             raise RuntimeError("the inlet buffer ran dry")
-        if self._last is not None and t > self._last[0]:
-            rate = (self.u - self._last[1]) / (t - self._last[0])
-            self.du_dt += self.smoothing * (rate - self.du_dt)
-        self._last = (t, self.u)
-        self.a_in = self.p_in * self.area / self.mass + self.beta * self.du_dt
+        a_ff = self.feedforward(self.mass) if self.feedforward is not None else 0.0
+        self.a_in = self.p_in * self.area / self.mass + a_ff
         self._push(self.a_in)

@@ -122,7 +122,7 @@ class ChannelSimulation:
             "inlet_pressure_max_Pa": scene.p_max, "reference_viscosity_Pa_s": mu_ref,
             "shear_rate_min_1_s": scene.shear_rate_range[0] if n != 1 else math.nan,
             "shear_rate_max_1_s": scene.shear_rate_range[1] if n != 1 else math.nan,
-            "viscosity_max_Pa_s": K * scene.shear_rate_range[0] ** (n - 1.0) if n != 1 else K,
+            "viscosity_max_Pa_s": scene.viscosity_max,
             "viscosity_min_Pa_s": K * scene.shear_rate_range[1] ** (n - 1.0) if n != 1 else K,
             "inlet": "body-force buffer (sph.inlet), p_in = ΔP + p_c − ΔP_tube(Q)",
             "meniscus": "not resolved: p_c added to the inlet pressure",

@@ -3,7 +3,7 @@
 One step, as :meth:`Solver.step` reads:
 
     kick–drift (Verlet) → [sort by cell, neighbour lists: when stale] → density (summation)
-    → EOS (Tait) → wall BC (Adami)
+    → EOS (Tait) → scene pressure hooks → wall BC (Adami)
     → viscosity model → scene boundary hooks → forces → scene post-force hooks → kick
     → next Δt (Eq. 2.69 + CFL).
 
@@ -123,7 +123,7 @@ class Solver:
                              config.periodic, max_neighbours(config.h_ratio * (1 + SKIN), config.dim),
                              skin=SKIN * self.kernel.support)
         self.pair = WangPotential(config.sigma if config.sigma > 0 else config.spacing)
-        if self.pair.rc > self.kernel.support:
+        if self.pair.rc > self.kernel.support * (1.0 + 1e-12):  # r_c = 2h up to rounding
             raise ValueError("pair-potential cutoff exceeds the kernel support")
         self.eps_table = ti.field(float, (N_TYPES, N_TYPES))
         eps = np.zeros((N_TYPES, N_TYPES))
@@ -146,6 +146,7 @@ class Solver:
                                 config.mu / config.rho0)
         self.integrator = VelocityVerlet(self.f, config.region_lower, config.region_upper,
                                          config.lower, config.upper, config.periodic)
+        self.pressure_hooks = []  # callables run after the EOS, before the wall BC (fluid pressure)
         self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
         self.post_force_hooks = []  # callables run after the forces (scene body forces on a region)
         self.t = 0.0
@@ -221,6 +222,8 @@ class Solver:
         except OverflowError as exc:
             raise SolverError(f"at t = {self.t:.6g} s (step {self.steps}): {exc}") from None
         self.density_and_pressure()
+        for hook in self.pressure_hooks:
+            hook(self)
         self.walls.apply()
         self.viscosity.update()
         for hook in self.hooks:

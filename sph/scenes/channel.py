@@ -40,7 +40,7 @@ from ..contact import ContactLineSlip, WallGuard
 from ..front import LeadingEdge
 from ..inlet import PressureInlet
 from ..materials import Fluid
-from ..particles import ParticleSet
+from ..particles import ParticleSet, ParticleType
 from .base import WALL_LAYERS, Domain, Scene
 
 #: buffer length beyond the filled length, in kernel supports
@@ -53,8 +53,6 @@ BULK_TENSION = 0.1
 START_FRACTION = 0.15
 #: the channel's end is open: liquid may leave it (up to this far) without counting as a leak [m]
 OUTLET_REACH = 0.1
-#: share of the buffer's (artificial) inertia supplied by the inlet body force (sph.inlet)
-INERTIA_COMPENSATION = 0.9
 #: free slip at the contact line (sph.contact.ContactLineSlip)
 CONTACT_SLIP = True
 
@@ -169,18 +167,30 @@ class Channel(Scene):
         return self.u_peak
 
     def sound_speed(self) -> float:
-        """c0 = max(10 U_peak, sqrt(100 p_max/ρ0)): |Δρ/ρ0| ≲ 1 % at the largest pressure."""
+        """c0 = max(10 U_peak, sqrt(100 p_max/ρ0), c_free): |Δρ/ρ0| ≲ 1 % at the largest
+        pressure, and no lower than the c_free = cfl h/Δt_ν at which the acoustic step equals
+        the viscous one (Δt_ν = 0.25 h²/(9 ν_max), sph.integrator): where viscosity limits the
+        step (viscous and shear-thinning liquids) a stiffer fluid costs nothing (the shipped
+        power-law case: c0 1.7 → 6.9 m/s, bulk density error 2.6 % → 0.4 %, same Δt)."""
         if self.case.solver.sound_speed is not None:
             return self.case.solver.sound_speed
-        return max(10.0 * self.u_peak, math.sqrt(100.0 * self.p_max / self.fluid.density))
+        nu_max = self.viscosity_max / self.fluid.density
+        c_free = self.case.solver.cfl * 36.0 * nu_max / self.h
+        return max(10.0 * self.u_peak, math.sqrt(100.0 * self.p_max / self.fluid.density), c_free)
+
+    @property
+    def viscosity_max(self) -> float:
+        """The largest dynamic viscosity of the run [Pa·s] (power law: at the low clip)."""
+        return self.K * self.shear_rate_range[0] ** (self.n - 1.0) if self.n != 1.0 else self.K
 
     # ------------------------------------------------------------------ solver hooks
     def attach(self, solver) -> None:
         self.inlet = PressureInlet(solver.f, self.drive, self.tube_drop, self.area, self.spacing,
-                                   compensation=INERTIA_COMPENSATION)
+                                   feedforward=self._column_acceleration(solver))
         self.edge = LeadingEdge(solver.f, self.spacing, self.length + 4 * self.h, self._cross())
         self.edge.contact_line = 0.0
-        self.guard = WallGuard(solver.f, self.spacing, self._cross(), max(self.u_peak, 1e-3))
+        self.guard = WallGuard(solver.f, self.spacing, self._cross(), max(self.u_peak, 1e-3),
+                               solver.config.c0)
         self.slip = (ContactLineSlip(solver.f, solver.grid, solver.kernel, reach=2 * self.h)
                      if CONTACT_SLIP else None)
         if self.n != 1.0:
@@ -188,19 +198,33 @@ class Channel(Scene):
 
             solver.viscosity = PowerLaw(solver.f, solver.grid, solver.kernel, self.K, self.n,
                                         *self.shear_rate_range, self.spacing)
+        if BULK_TENSION is not None:  # before the wall BC, which extrapolates the fluid pressure
+            solver.pressure_hooks.append(
+                lambda s: self.inlet.bulk_tension(s.eos.B, s.eos.rho0, BULK_TENSION))
         solver.hooks.append(self._before_forces)
         solver.post_force_hooks.append(self._after_forces)
 
+    def _column_acceleration(self, solver):
+        """dU/dt of the lumped column at the current column length (the liquid outside the
+        buffer over the cross-section), as a function of the buffer mass: the inlet's
+        compensation of the buffer's inertia (sph.inlet)."""
+        fluid = solver.f.kind.to_numpy() == ParticleType.FLUID
+        total = float(solver.f.mass.to_numpy()[fluid].sum())
+        per_length = self.fluid.density * self.area
+        g = self.case.geometry
+
+        def accel(buffer_mass: float) -> float:
+            x = max((total - buffer_mass) / per_length, self.spacing)
+            return float(lumped.acceleration(x, self.drive, self.K, self.n, self.channel, g.tubes, self.slice))
+        return accel
+
     def _before_forces(self, solver) -> None:
-        if BULK_TENSION is not None:
-            self.inlet.bulk_tension(solver.eos.B, solver.eos.rho0, BULK_TENSION)
-            solver.walls.apply()
         self.inlet.free_slip()
         if self.slip is not None:
             self.slip.apply(self.edge.contact_line)
 
     def _after_forces(self, solver) -> None:
-        self.inlet.push(solver.t)
+        self.inlet.push()
         self.guard.apply()
         self.front, self.detached = self.edge.compute()
         self.detached_max = max(self.detached_max, self.detached)
