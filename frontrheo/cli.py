@@ -74,6 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--exp", nargs="+", action="extend", metavar="RESULTS",
                    help="analyze/batch results folder(s) or front.csv file(s); replicates are averaged")
     c.add_argument("--group", help="with a batch folder of several groups: the group to compare")
+    c.add_argument("--segment", help="segment length for the segmented velocity (default 1mm)")
     c.add_argument("-o", "--out", help="output folder (default results/compare-RUN-stem)")
     c.add_argument("--quiet", action="store_true", help="no table on the terminal")
     c.add_argument("--debug", action="store_true", help="show tracebacks")

@@ -33,12 +33,13 @@ import pandas as pd
 from . import __version__
 from .analysis import Rheology, analyze_trace, analyze_video, trace_summary
 from .config import Setup
-from .errors import SetupError
+from .errors import SetupError, UnitError
 from .fitting import fit_quality
 from .groups import estimate_stats, mean_front
 from .kinematics import FrontTrace
 from .runfile import RunFile, read_run, read_video_frames
 from .theory import Tube, front_position, front_time
+from .units import parse_quantity
 
 #: a 2-D slice along the channel (generator "sph-2d") is an infinitely wide channel, f = 1:
 #: it is analysed as a channel this many times wider (f = 1 − 2e-5 at α = 0.3)
@@ -66,10 +67,14 @@ class Comparison:
         return _theory(self.run, self.setup, t)
 
 
-def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = None) -> Comparison:
-    """Compare the run at ``sim`` with theory and with the experiments at ``exp``."""
+def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = None,
+            segment: float | None = None) -> Comparison:
+    """Compare the run at ``sim`` with theory and with the experiments at ``exp``; ``segment``
+    [m] replaces the default segment length of the segmented velocity (a short run needs
+    shorter segments for a flow curve)."""
     run = read_run(sim)
-    setup = analysis_setup(run)
+    extra = {} if segment is None else {"segment": float(segment)}
+    setup = analysis_setup(run, **extra)
     notes: list[str] = []
     if run.generator == "sph-2d":
         notes.append("sph-2d is a vertical slice (f = 1): theory and analysis use the equivalent "
@@ -84,7 +89,7 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     fronts = _experiments(exp, group, run, notes)
     exp_rh, exp_front, x_ref = {}, None, None
     if fronts:
-        exp_setup = run.setup()  # the experiments' own w × b channel (not a 2-D slice's)
+        exp_setup = run.setup(**extra)  # the experiments' own w × b channel (not a 2-D slice's)
         if exp_setup != setup:
             notes.append("experiments are analysed, and compared with theory, in the run's real channel")
 
@@ -107,7 +112,7 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
             estimates.append({"source": "exp mean ± std", **_group_estimate(summaries)})
     tracker = None
     if run.rendering is not None:
-        tracker, video_summary = _tracker_check(run, setup)
+        tracker, video_summary = _tracker_check(run, setup, **extra)
         estimates.append({"source": "sim video (image pipeline)", **video_summary})
     return Comparison(run, setup, sim_rh, sim_front, exp_rh, exp_front, x_ref,
                       pd.DataFrame(pairs), _estimate_table(estimates), tracker, notes)
@@ -234,10 +239,10 @@ def _trace(front: pd.DataFrame) -> FrontTrace:
     return FrontTrace(frame, t, front["x_mm"].to_numpy(float) * 1e-3, err)
 
 
-def _tracker_check(run: RunFile, setup: Setup) -> tuple[dict, dict]:
+def _tracker_check(run: RunFile, setup: Setup, **extra) -> tuple[dict, dict]:
     """Run the image pipeline on the run's rendered video; its error against the trace."""
     r = run.rendering
-    video_setup = analysis_setup(run, fps=r.fps, inlet_offset=r.inlet_offset_m, scale=r.px_per_m)
+    video_setup = analysis_setup(run, fps=r.fps, inlet_offset=r.inlet_offset_m, scale=r.px_per_m, **extra)
     if r.path is not None:
         analysis = analyze_video(r.path, video_setup)
     else:
@@ -329,9 +334,13 @@ def _num(v, fmt: str) -> str:
 
 
 def cmd_compare(args) -> int:
-    """``frontrheo compare --sim run.h5 [--exp RESULTS ...] [--group G] [-o OUT]``."""
+    """``frontrheo compare --sim run.h5 [--exp RESULTS ...] [--group G] [--segment L] [-o OUT]``."""
     out = Path(args.out) if args.out else Path("results") / f"compare-{Path(args.sim).stem}"
-    comp = compare(args.sim, args.exp or [], args.group)
+    try:
+        segment = None if args.segment is None else parse_quantity(args.segment, "length")
+    except UnitError as exc:
+        raise UnitError(f"--segment: {exc}") from None
+    comp = compare(args.sim, args.exp or [], args.group, segment)
     write_comparison(comp, out)
     if not args.quiet:
         print(format_comparison(comp, out))

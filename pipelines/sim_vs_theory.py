@@ -17,7 +17,8 @@ an infinitely wide channel, f = 1). Written to OUT:
                     and from the video, front exponent m and n = m/(1 − m)  (Tables 5.1–5.2);
                     the *_volume columns are the same analysis of runs/NAME_volume.h5, the run
                     with /trace/x_m replaced by the volume front (and its own video)
-    segments.csv    per run and 1 mm segment: v, τ_w, γ̇_a, η along the channel (Table 5.3)
+    segments.csv    per run and 1 mm segment (0.2 mm for the power law): v, τ_w, γ̇_a, η along
+                    the channel (Table 5.3)
     fig_x_t.png, fig_v_dp.png, fig_re_t.png, fig_tau_gamma.png, fig_eta_x.png, fig_exponent.png
                     (thesis Figs 5.4–5.14)
     summary.json
@@ -41,6 +42,9 @@ sys.path.insert(0, str(ROOT))
 WATER = {"model": "newtonian", "viscosity": "1mPa*s", "density": 998.0,
          "surface_tension": "72.8mN/m", "contact_angle": "70deg"}
 POWER_LAW = {"model": "power-law", "K": 0.1, "n": 0.6, "density": 1000.0}
+#: segment length of the segmented velocity [m] where the thesis' 1 mm leaves too few segments
+#: (the power-law run fills 1.4 mm)
+SEGMENT = {"power-law": 0.2e-3}
 
 
 def _toml_value(v):
@@ -118,10 +122,10 @@ def analyse(name, kind, run_h5, lumped_h5, wall_s, video_ok):
     run = read_run(run_h5)
     video_error = None
     try:
-        comp = compare(run_h5)
+        comp = compare(run_h5, segment=SEGMENT.get(kind))
     except FrontrheoError as exc:  # the image pipeline failed on the video: say so, analyse the trace
         video_error = f"{type(exc).__name__}: {exc}"
-        comp = compare(_strip_video(run_h5))
+        comp = compare(_strip_video(run_h5), segment=SEGMENT.get(kind))
     with h5py.File(run_h5, "r") as f:
         a = dict(f.attrs)
         xv = f["trace/x_volume_m"][()] if "trace/x_volume_m" in f else None

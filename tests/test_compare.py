@@ -130,9 +130,20 @@ def test_cli_writes_and_prints_the_table(tmp_path, lumped, capsys):
     assert doc["generator"] == "lumped" and doc["pairs"][0]["r_squared"] == pytest.approx(1.0)
 
 
+def test_segment_length_sets_the_segments(tmp_path, lumped):
+    _, path = lumped
+    default = compare(path).sim.segments
+    assert main(["compare", "--sim", str(path), "--segment", "0.25mm", "-o", str(tmp_path / "c"), "--quiet"]) == 0
+    short = pd.read_csv(tmp_path / "c" / "sim_segments.csv")
+    widths = (short["x_hi_mm"] - short["x_lo_mm"]).to_numpy()
+    assert widths == pytest.approx(0.25) and len(short) >= 4 * len(default) - 1
+    assert short["eta_mPa_s"].to_numpy() == pytest.approx(1.0, rel=1e-4)
+
+
 @pytest.mark.parametrize("args, message", [
     (["--sim", "{tmp}/absent.h5"], "no such run file"),
     (["--sim", "{run}", "--exp", "{tmp}"], "not a front.csv"),
+    (["--sim", "{run}", "--segment", "0.25"], "segment"),
 ])
 def test_cli_bad_input_is_one_line(tmp_path, lumped, capsys, args, message):
     _, path = lumped
