@@ -12,8 +12,9 @@ row at rest feels nothing) get a normal acceleration away from it,
 whose work over d0 (A d0/3) stops a particle arriving at 8 times the reference speed U, and
 which outweighs four times the pressure gradient of a 1 % density error over a spacing
 (0.01 c0²/ds per unit mass) — the push a stiff fluid (large c0, slow flow: the viscous
-power-law case) gives a contact-line particle. It acts on a handful of contact-line
-particles; the count is reported (``guard_particles``).
+power-law case) gives a contact-line particle. It touches the wall row where it is pressed
+closer than d0 (150–400 particles in the shipped runs, weakly); the count is reported
+(``guard_particles``).
 """
 import taichi as ti
 

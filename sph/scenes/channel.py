@@ -171,7 +171,8 @@ class Channel(Scene):
         pressure, and no lower than the c_free = cfl h/Δt_ν at which the acoustic step equals
         the viscous one (Δt_ν = 0.25 h²/(9 ν_max), sph.integrator): where viscosity limits the
         step (viscous and shear-thinning liquids) a stiffer fluid costs nothing (the shipped
-        power-law case: c0 1.7 → 6.9 m/s, bulk density error 2.6 % → 0.4 %, same Δt)."""
+        power-law liquid at 15 µm: c0 1.7 → 9.2 m/s, same Δt, and the bulk density error over the
+        first 7 ms 1.3–2.6 % → 0.2–0.5 %)."""
         if self.case.solver.sound_speed is not None:
             return self.case.solver.sound_speed
         nu_max = self.viscosity_max / self.fluid.density
