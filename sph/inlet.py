@@ -19,7 +19,7 @@ a_ff, with a_ff the column's quasi-steady acceleration at its current length (``
 from the lumped model in the channel scene), which leaves p(0) = p_in − (M_buf/A)(dU/dt −
 a_ff), a residue of second order. A feedback on the measured dU/dt instead makes the buffer
 ring where nothing damps it (no tube): in a decelerating shear-thinning run, ±50 % swings
-of U that speed the flow up by 20–40 %. The walls exert no axial force on the buffer (free
+of U and a flow 5–15 % faster than with the feedforward. The walls exert no axial force on the buffer (free
 slip, pressure normal to the walls), so nothing else enters. This replaces the thesis'
 reservoir with a height-dependent body force (Eq. 5.2, f_h), which hid the imposed pressure:
 here ΔP in the case file is the experiment's ΔP.
