@@ -94,25 +94,20 @@ def test_unreadable_and_malformed_files(tmp_path, run):
         read_run(tmp_path / "junk.h5")
     with pytest.raises(RunFileError, match="no such run file"):
         read_run(tmp_path / "absent.h5")
+
+
+@pytest.mark.parametrize("attribute, value, message", [
+    ("tube", "[{length_m: 1}", "tube is not valid JSON"),
+    ("video_path", "run.avi", "video_fps"),  # a video needs its frame rate
+    ("height_m", -1.0, "height must be positive"),  # the channel geometry is checked
+])
+def test_bad_attribute_is_rejected(tmp_path, run, attribute, value, message):
     path = write_run(tmp_path / "run.h5", run)
     with h5py.File(path, "a") as h5:
-        h5.attrs["tube"] = "[{length_m: 1}"
-    with pytest.raises(RunFileError, match="tube is not valid JSON"):
+        h5.attrs[attribute] = value
+    with pytest.raises(RunFileError, match=message):
         read_run(path)
 
 
-def test_video_needs_its_frame_rate(tmp_path, run):
-    path = write_run(tmp_path / "run.h5", run)
-    with h5py.File(path, "a") as h5:
-        h5.attrs["video_path"] = "run.avi"
-    with pytest.raises(RunFileError, match="video_fps"):
-        read_run(path)
-
-
-def test_channel_geometry_is_checked(tmp_path, run):
-    path = write_run(tmp_path / "run.h5", run)
-    with h5py.File(path, "a") as h5:
-        h5.attrs["height_m"] = -1.0
-    with pytest.raises(RunFileError, match="height must be positive"):
-        read_run(path)
+def test_channel_aspect_ratio():
     assert Channel(150e-6, 1e-3).alpha == 0.15
