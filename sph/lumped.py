@@ -44,8 +44,9 @@ def velocity(x, drive: float, K: float, n: float, channel: Channel, tubes=(), sl
 def acceleration(x, drive: float, K: float, n: float, channel: Channel, tubes=(), slice_: bool = False):
     """dU/dt = U dU/dx [m/s²] of the quasi-steady column at x: −c_ch U²/(n (c_t + c_ch x))."""
     c_t, c_ch = coefficients(n, channel, tubes, slice_)
-    u = velocity(x, drive, K, n, channel, tubes, slice_)
-    return -c_ch * u * u / (n * (c_t + c_ch * np.asarray(x, float)))
+    resistance = c_t + c_ch * np.asarray(x, float)
+    u = (drive / (K * resistance)) ** (1.0 / n)  # velocity(), without computing c_t, c_ch again
+    return -c_ch * u * u / (n * resistance)
 
 
 def tube_drop(U: float, K: float, n: float, channel: Channel, tubes) -> float:

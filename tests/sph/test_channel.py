@@ -236,3 +236,14 @@ def test_front_key_selects_the_trace(tmp_path):
         assert f.attrs["case_front"] == "volume" and "trace/x_edge_m" in f
     with pytest.raises(CaseError, match="front must be one of"):
         parse_case(_case(output={"front": "tip"}), "case")
+
+
+@pytest.mark.parametrize("K, n, tubes", [(1e-3, 1.0, (Tube(0.02, 250e-6),)), (0.1, 0.6, ())])
+def test_lumped_acceleration_is_u_du_dx(K, n, tubes):
+    """The inlet's feedforward (sph.inlet): dU/dt = U dU/dx of the quasi-steady column."""
+    ch, x, h = Channel(300e-6, 1e-3), 1e-3, 1e-8
+    u = lumped.velocity(x, 300.0, K, n, ch, tubes, True)
+    du = np.diff(lumped.velocity(np.array([x - h, x + h]), 300.0, K, n, ch, tubes, True))[0]
+    a = lumped.acceleration(x, 300.0, K, n, ch, tubes, True)
+    assert a < 0
+    assert a == pytest.approx(u * du / (2 * h), rel=1e-6)
