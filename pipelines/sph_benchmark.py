@@ -36,7 +36,7 @@ def droplet_data(dim, n_side, spacing=2e-5, h_ratio=1.8):
     return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": 1.0,
             "fluid": {"density": 998.0, "viscosity": 1e-3, "surface_tension": 0.0728},
             "output": {"snapshot_interval": 1.0}, "droplet": {"shape": "box", "size": n_side * spacing},
-            "solver": {"h_ratio": h_ratio}}
+            "solver": {"h_ratio": h_ratio, "surface_force": "pair_potential"}}
 
 
 def time_sph(dim, n_side, steps, repeats, h_ratio=1.8):

@@ -1,27 +1,32 @@
-"""Surface tension of the pair potential: Laplace calibration, check, oscillation (thesis §4.2–4.3).
+"""Surface tension: Laplace calibration, checks and mode-2 oscillation (thesis §4.2–4.3).
 
-1. Calibrate: relax square (cube) droplets of n×n (n³) particles from ε0 = γ ds^(d−1)/K_lattice
-   and measure γ = R ΔP (2D) or R ΔP/2 (3D) from the mechanical interior pressure (mean of the
-   last 40 % of the run). γ ∝ ε under the solver's c0 rule (ρ0 c0² = 100 |P_coh| ∝ ε), so one
-   run gives K = γ ds^(d−1)/ε at that R/ds. The table goes to
-   sph/data/surface_tension_calibration.json (not with --quick).
-2. Check: droplets at R/ds between the calibrated ones, asking for γ through the table.
-3. Oscillate: a mode-2 perturbed circle/sphere; the period from a damped-cosine fit of the
-   deformation D(t) against T = 2π/ω, ω² = 6γ/(ρR³) (2D) or 8γ/(ρR³) (3D), and the decay
-   time against R²/(4ν) (2D) or R²/(5ν) (3D) (Lamb).
-4. Compare with the thesis' ε = S_f P_atm V/(L np) (Eq. 4.6).
+Continuum surface force (default, sph.surface_force):
 
-    python pipelines/sph_surface_tension.py [--quick] [--out results/sph_surface_tension]
+1. Calibrate: relax square (cube) droplets under the raw force, (K, ℓ/ds) = (1, 0), at
+   μ = 0.05 Pa·s for 20 capillary times, and take γ_raw = R ΔP (2D) or R ΔP/2 (3D) from the
+   interior EOS pressure (mean of the last 40 % of the run). Fit K and ℓ of
+   γ_raw/γ = K R/(R − ℓ) over the drops (sph.calibration.fit_csf). Written to
+   sph/data/csf_calibration.json (not with --quick).
+2. Check: one physical droplet at two particle spacings per dimension, with the fitted
+   constants: γ against the target 72.8 mN/m (tolerance 3 %).
+3. Oscillate: a mode-2 perturbed circle (sphere) of water, μ = 5 mPa·s (at 1 mPa·s the
+   staircase surface of the lattice start throws particles off the tips); the period from a
+   damped-cosine fit of the deformation D(t) against T = 2π/ω, ω² = 6γ/(ρR³) (2D) or
+   8γ/(ρR³) (3D), and the decay time against R²/(4ν) (2D) or R²/(5ν) (3D) (Lamb).
+
+Pair potential (--model pair_potential, the thesis' model, sph.pair_potential): relax square
+droplets from ε0 = γ ds^(d−1)/K_lattice and measure K = γ ds^(d−1)/ε at each R/ds, check drops
+between them through the table (sph/data/surface_tension_calibration.json), oscillate, and
+compare with the thesis' ε = S_f P_atm V/(L np) (Eq. 4.6).
+
+    python pipelines/sph_surface_tension.py [--quick] [--model csf|pair_potential]
+                                            [--out results/sph_surface_tension]
 """
 import argparse
 import json
 import math
 import sys
 import time
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
 from pathlib import Path
 
 import numpy as np
@@ -30,22 +35,32 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 GAMMA = 0.0728  # water, N/m
+RHO = 998.0
 DS = 2e-5
+TOLERANCE = 0.03
+
+#: CSF droplets, (particles across, spacing [m]); the checks are one drop at two spacings
+CSF_PLAN = {2: {"calibrate": [(24, DS), (48, DS)], "check": [(32, DS), (50, 1.28e-5)]},
+            3: {"calibrate": [(14, DS), (20, DS)], "check": [(16, DS), (20, 1.6e-5)]}}
+CSF_QUICK = {2: {"calibrate": [(24, DS), (36, DS)], "check": [(30, DS)]}}
+#: mode-2 oscillation, (diameter in spacings, spacing)
+OSCILLATION = {2: (30, DS), 3: (16, DS)}
 
 
-def droplet_case(dim, size, shape="box", viscosity=1e-2, amplitude=0.0, end_time=1e-3, **fluid):
-    base = tomllib.loads((ROOT / "sph" / "cases" / f"droplet{dim}d.toml").read_text())
-    base.update(spacing=DS, end_time=end_time)
-    base["fluid"] = {"density": 998.0, "viscosity": viscosity, **fluid}
-    base["droplet"] = {"shape": shape, "size": size, "mode2_amplitude": amplitude}
-    return base
+def droplet_case(dim, size, spacing=DS, shape="box", viscosity=1e-2, amplitude=0.0, end_time=1e-3,
+                 model="csf", **fluid):
+    return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": end_time,
+            "fluid": {"density": RHO, "viscosity": viscosity, **fluid},
+            "output": {"snapshot_interval": end_time},
+            "solver": {"surface_force": model},
+            "droplet": {"shape": shape, "size": size, "mode2_amplitude": amplitude}}
 
 
-def run(data, every=10):
+def run(data, every=10, csf_calibration=None):
     from sph.case import parse_case
     from sph.simulation import Simulation
 
-    sim = Simulation(parse_case(data))
+    sim = Simulation(parse_case(data), csf_calibration)
     sim.solver.initialise()
     rows, t0 = [], time.perf_counter()
     while sim.solver.t < sim.case.end_time:
@@ -56,29 +71,28 @@ def run(data, every=10):
     return sim, series, time.perf_counter() - t0
 
 
-def capillary_time(dim, n):
-    r = n * DS * (1 / math.sqrt(math.pi) if dim == 2 else (3 / (4 * math.pi)) ** (1 / 3))
-    return math.sqrt(998.0 * r**3 / GAMMA)
+def capillary_time(dim, size):
+    """sqrt(ρ R³/γ) of the drop of a square/cube of edge ``size`` [s]."""
+    r = size * (1 / math.sqrt(math.pi) if dim == 2 else (3 / (4 * math.pi)) ** (1 / 3))
+    return math.sqrt(RHO * r**3 / GAMMA)
 
 
-def laplace(dim, n, epsilon=None, relax=6.0):
+def relaxed_laplace(dim, n, spacing, fluid, model, viscosity, relax, csf_calibration=None):
     """Relax an n-particle-wide square/cube; γ from the last 40 % of the run."""
-    from sph import calibration
-
-    size = n * DS
-    fluid = {"epsilon": epsilon} if epsilon else {"surface_tension": GAMMA}
-    sim, s, wall = run(droplet_case(dim, size, end_time=relax * capillary_time(dim, n), **fluid))
+    size = n * spacing
+    data = droplet_case(dim, size, spacing, viscosity=viscosity, model=model,
+                        end_time=relax * capillary_time(dim, size), **fluid)
+    sim, s, wall = run(data, csf_calibration=csf_calibration)
     tail = s["surface_tension_N_per_m"][int(0.6 * len(s["time_s"])):]
-    eps = sim.parameters["epsilon"]
-    gamma = float(tail.mean())
-    return {"dim": dim, "n": n, "radius_m": sim.scene.radius,
-            "radius_over_spacing": sim.scene.radius / DS, "epsilon": eps,
-            "gamma_N_per_m": gamma, "gamma_std": float(tail.std()),
-            "K": gamma * DS ** (dim - 1) / eps, "c0_m_per_s": sim.parameters["sound_speed_m_per_s"],
-            "density_error_mean": float(s["density_error_mean"][-1]),
-            "n_particles": sim.solver.n_fluid, "steps": sim.solver.steps, "wall_s": wall,
-            "thesis_epsilon": calibration.thesis_epsilon(size**dim, size, sim.solver.n_fluid),
-            "series": {k: s[k] for k in ("time_s", "kinetic_energy_J", "surface_tension_N_per_m")}}
+    ke = s["kinetic_energy_J"]
+    return sim, {"dim": dim, "n": n, "spacing_m": spacing, "radius_m": sim.scene.radius,
+                 "radius_over_spacing": sim.scene.radius / spacing,
+                 "gamma_N_per_m": float(tail.mean()), "gamma_std": float(tail.std()),
+                 "c0_m_per_s": sim.parameters["sound_speed_m_per_s"],
+                 "density_error_mean": float(s["density_error_mean"][-1]),
+                 "kinetic_energy_end_over_peak": float(ke[-1] / ke.max()),
+                 "n_particles": sim.solver.n_fluid, "steps": sim.solver.steps, "wall_s": wall,
+                 "series": {k: s[k] for k in ("time_s", "kinetic_energy_J", "surface_tension_N_per_m")}}
 
 
 def damped_cosine_fit(t, d):
@@ -94,50 +108,109 @@ def damped_cosine_fit(t, d):
     return dict(zip(("offset", "amplitude", "tau", "omega", "phase"), popt)), model(t, *popt)
 
 
-def oscillation(dim, size, epsilon, periods=4.0, viscosity=1e-3, amplitude=0.1):
-    """Mode-2 oscillation with ε for the target γ (from the calibration table)."""
-    r = size / 2
-    omega2 = (6 if dim == 2 else 8) * GAMMA / (998.0 * r**3)
-    period = 2 * math.pi / math.sqrt(omega2)
-    data = droplet_case(dim, size, "ball", viscosity, amplitude, periods * period, epsilon=epsilon)
-    sim, s, wall = run(data, every=5)
+def oscillation(dim, across, spacing, fluid, model, periods=4.0, viscosity=1e-3, amplitude=0.1,
+                csf_calibration=None):
+    """Mode-2 oscillation of a perturbed circle/sphere ``across`` spacings wide."""
+    size = across * spacing
+    omega2 = (6 if dim == 2 else 8) * GAMMA / (RHO * (size / 2) ** 3)
+    data = droplet_case(dim, size, spacing, "ball", viscosity, amplitude,
+                        periods * 2 * math.pi / math.sqrt(omega2), model, **fluid)
+    sim, s, wall = run(data, every=5, csf_calibration=csf_calibration)
     t, d = s["time_s"], s["deformation"]
-    fit, model = damped_cosine_fit(t, d)
+    fit, curve = damped_cosine_fit(t, d)
     radius = sim.scene.radius
-    nu = viscosity / 998.0
     gamma_laplace = float(s["surface_tension_N_per_m"][len(t) // 2:].mean())
-    theory = 2 * math.pi / math.sqrt((6 if dim == 2 else 8) * GAMMA / (998.0 * radius**3))
-    theory_laplace = 2 * math.pi / math.sqrt((6 if dim == 2 else 8) * gamma_laplace / (998.0 * radius**3))
-    tau_theory = radius**2 / ((4 if dim == 2 else 5) * nu)
-    return {"dim": dim, "radius_m": radius, "radius_over_spacing": radius / DS,
+
+    def period(gamma):
+        return 2 * math.pi / math.sqrt((6 if dim == 2 else 8) * gamma / (RHO * radius**3))
+
+    return {"dim": dim, "radius_m": radius, "radius_over_spacing": radius / spacing,
             "n_particles": sim.solver.n_fluid, "period_s": 2 * math.pi / abs(fit["omega"]),
-            "period_theory_s": theory, "period_theory_laplace_s": theory_laplace,
+            "period_theory_s": period(GAMMA), "period_theory_laplace_s": period(gamma_laplace),
             "gamma_laplace_N_per_m": gamma_laplace, "decay_time_s": fit["tau"],
-            "decay_time_theory_s": tau_theory, "offset": fit["offset"], "steps": sim.solver.steps,
-            "wall_s": wall, "series": {"time_s": t, "deformation": d, "fit": model}}
+            "decay_time_theory_s": radius**2 / ((4 if dim == 2 else 5) * viscosity / RHO),
+            "offset": fit["offset"], "steps": sim.solver.steps, "wall_s": wall,
+            "source": sim.parameters["calibration_source"],
+            "series": {"time_s": t, "deformation": d, "fit": curve}}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="2D only, small droplets")
-    ap.add_argument("--out", default=str(ROOT / "results" / "sph_surface_tension"))
-    args = ap.parse_args(argv)
-    import taichi as ti
+def print_oscillation(res):
+    print(f"oscillate {res['dim']}D R/ds={res['radius_over_spacing']:5.2f}: T={res['period_s']*1e3:.4f} ms, "
+          f"theory {res['period_theory_s']*1e3:.4f} ms (γ target, "
+          f"{100*(res['period_s']/res['period_theory_s']-1):+.1f} %), "
+          f"{res['period_theory_laplace_s']*1e3:.4f} ms (γ Laplace {res['gamma_laplace_N_per_m']*1e3:.1f} mN/m); "
+          f"decay {res['decay_time_s']*1e3:.3f} ms vs {res['decay_time_theory_s']*1e3:.3f} ms "
+          f"({100*(res['decay_time_s']/res['decay_time_theory_s']-1):+.0f} %); offset D∞={res['offset']:.4f}; "
+          f"{res['wall_s']:.0f} s", flush=True)
 
-    ti.init(arch=ti.cpu, default_fp=ti.f64, log_level=ti.WARN)
+
+def csf(args, report):
     from sph import calibration
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    plan = {d: v for d, v in (CSF_QUICK if args.quick else CSF_PLAN).items() if d in args.dims}
+    table = calibration.load_table(calibration.CSF_TABLE)  # keeps the dimensions not rerun
+    table.update({"description": "continuum surface force (sph.surface_force): γ_raw/γ = K R/(R − ℓ) "
+                            "from the Laplace pressure of relaxed square/cube droplets "
+                            "(pipelines/sph_surface_tension.py), h = 1.8 ds"})
+    for dim, sizes in plan.items():
+        raw = []
+        for n, spacing in sizes["calibrate"]:
+            _, res = relaxed_laplace(dim, n, spacing, {"surface_tension": GAMMA}, "csf", 0.05, 20.0, (1.0, 0.0))
+            res["k_raw"] = res["gamma_N_per_m"] / GAMMA
+            raw.append(res)
+            report["calibration"].append(res)
+            print(f"calibrate {dim}D n={n:3d} ds={spacing*1e6:.0f} µm R/ds={res['radius_over_spacing']:5.2f} "
+                  f"γ_raw={res['gamma_N_per_m']*1e3:7.2f}±{res['gamma_std']*1e3:.2f} mN/m "
+                  f"(×{res['k_raw']:.4f}), KE end/peak {res['kinetic_energy_end_over_peak']:.1e}, "
+                  f"{res['n_particles']} particles, {res['steps']} steps, {res['wall_s']:.0f} s", flush=True)
+        k, inset = calibration.fit_csf([r["radius_over_spacing"] for r in raw], [r["k_raw"] for r in raw])
+        table[str(dim)] = {"1.8": {"K": k, "inset_over_spacing": inset,
+                                   "drops": [{"radius_over_spacing": r["radius_over_spacing"],
+                                              "gamma_raw_over_gamma": r["k_raw"]} for r in raw]}}
+        print(f"{dim}D: K = {k:.4f}, ℓ = {inset:.3f} ds", flush=True)
+        for n, spacing in sizes["check"]:
+            _, res = relaxed_laplace(dim, n, spacing, {"surface_tension": GAMMA}, "csf", 0.05, 20.0, (k, inset))
+            res["error"] = res["gamma_N_per_m"] / GAMMA - 1
+            report["check"].append(res)
+            print(f"check     {dim}D n={n:3d} ds={spacing*1e6:.0f} µm R/ds={res['radius_over_spacing']:5.2f} "
+                  f"γ={res['gamma_N_per_m']*1e3:7.2f}±{res['gamma_std']*1e3:.2f} mN/m "
+                  f"(target 72.8, {100*res['error']:+.2f} %), {res['n_particles']} particles, "
+                  f"{res['wall_s']:.0f} s", flush=True)
+        if not args.quick:
+            across, spacing = OSCILLATION[dim]
+            osc = oscillation(dim, across, spacing, {"surface_tension": GAMMA}, "csf",
+                              viscosity=5e-3, csf_calibration=(k, inset))
+            report["oscillation"].append(osc)
+            print_oscillation(osc)
+        table[str(dim)]["1.8"]["checks"] = [
+            {"radius_over_spacing": r["radius_over_spacing"], "spacing_m": r["spacing_m"],
+             "gamma_measured_N_per_m": r["gamma_N_per_m"], "gamma_target_N_per_m": GAMMA}
+            for r in report["check"] if r["dim"] == dim]
+    table["validated"] = all(abs(c["gamma_measured_N_per_m"] / GAMMA - 1) <= TOLERANCE
+                             for d in ("2", "3") if d in table for c in table[d]["1.8"]["checks"])
+    if not args.quick:
+        calibration.CSF_TABLE.write_text(json.dumps(table, indent=1, ensure_ascii=False) + "\n")
+        print("wrote", calibration.CSF_TABLE, "(validated)" if table["validated"] else "(NOT validated)")
+
+
+def pair_potential(args, report):
+    from sph import calibration
+
     plan = {2: ([12, 20], [16]), 3: ([6, 8], [7])} if args.quick else \
         {2: ([12, 20, 32], [16, 26]), 3: ([8, 12, 16], [10, 14])}
     dims = [2] if args.quick else [2, 3]
-    table, report = {}, {"calibration": [], "check": [], "oscillation": []}
+    table = {}
+
+    def laplace(dim, n, epsilon):
+        sim, res = relaxed_laplace(dim, n, DS, {"epsilon": epsilon}, "pair_potential", 1e-2, 6.0)
+        res.update(epsilon=epsilon, K=res["gamma_N_per_m"] * DS ** (dim - 1) / epsilon,
+                   thesis_epsilon=calibration.thesis_epsilon((n * DS) ** dim, n * DS, sim.solver.n_fluid))
+        return res
+
     for dim in dims:
         k_lattice = calibration.lattice_estimate(dim)
         for n in plan[dim][0]:
-            eps0 = GAMMA * DS ** (dim - 1) / k_lattice
-            res = laplace(dim, n, epsilon=eps0)
+            res = laplace(dim, n, GAMMA * DS ** (dim - 1) / k_lattice)
             report["calibration"].append(res)
             print(f"calibrate {dim}D n={n:3d} R/ds={res['radius_over_spacing']:5.2f} "
                   f"γ(ε0)={res['gamma_N_per_m']*1e3:7.2f}±{res['gamma_std']*1e3:.2f} mN/m  "
@@ -148,52 +221,59 @@ def main(argv=None):
         if np.all(ks > 0) and ks.max() / ks.min() < 1.25:
             table[str(dim)] = points
         else:  # not a calibration: the Laplace estimate is not a function of R/ds
-            print(f"{dim}D: K = {np.round(ks, 3).tolist()} is not consistent across R/ds; "
-                  "not stored (cases then fall back to the lattice estimate, flagged)", flush=True)
+            print(f"{dim}D: K = {np.round(ks, 3).tolist()} is not consistent across R/ds; not stored", flush=True)
     for dim in [d for d in dims if str(d) in table]:
         for n in plan[dim][1]:
             radius = n * DS * (1 / math.sqrt(math.pi) if dim == 2 else (3 / (4 * math.pi)) ** (1 / 3))
-            eps, k, _ = calibration.epsilon_for(GAMMA, DS, dim, radius, table)
-            res = laplace(dim, n, epsilon=eps)
+            eps, _, _ = calibration.epsilon_for(GAMMA, DS, dim, radius, table)
+            res = laplace(dim, n, eps)
             res["error"] = res["gamma_N_per_m"] / GAMMA - 1
             report["check"].append(res)
             print(f"check     {dim}D n={n:3d} R/ds={res['radius_over_spacing']:5.2f} "
                   f"γ={res['gamma_N_per_m']*1e3:7.2f}±{res['gamma_std']*1e3:.2f} mN/m "
                   f"(target 72.8, {100*res['error']:+.1f} %)", flush=True)
-    checks = [{"dim": r["dim"], "radius_over_spacing": r["radius_over_spacing"],
-               "gamma_target_N_per_m": GAMMA, "gamma_measured_N_per_m": r["gamma_N_per_m"]}
-              for r in report["check"]]
-    validated = bool(checks) and all(abs(r["error"]) <= 0.03 for r in report["check"])
+    validated = bool(report["check"]) and all(abs(r["error"]) <= TOLERANCE for r in report["check"])
     if not args.quick:
-        path = calibration.TABLE
-        path.parent.mkdir(exist_ok=True)
-        path.write_text(json.dumps({
+        calibration.TABLE.write_text(json.dumps({
             "description": "K = γ ds^(d−1)/ε from the Laplace pressure of relaxed square/cube "
-                           "droplets (pipelines/sph_surface_tension.py), h = 1.8 ds, c0 rule of "
-                           "sph.simulation",
-            **table, "validated": validated, "checks": checks}, indent=1, ensure_ascii=False))
-        print("wrote", path, "(validated)" if validated else "(NOT validated: checks beyond 3 %)")
-    for dim, size in ([(2, 24 * DS)] if args.quick else [(2, 30 * DS), (3, 16 * DS)]):
-        eps, _, source = calibration.epsilon_for(GAMMA, DS, dim, size / 2, table)
-        res = oscillation(dim, size, epsilon=eps)
-        res["epsilon_source"] = source
+                           "droplets (pipelines/sph_surface_tension.py --model pair_potential), "
+                           "h = 1.8 ds, c0 rule of sph.simulation",
+            **table, "validated": validated,
+            "checks": [{"dim": r["dim"], "radius_over_spacing": r["radius_over_spacing"],
+                        "gamma_target_N_per_m": GAMMA, "gamma_measured_N_per_m": r["gamma_N_per_m"]}
+                       for r in report["check"]]}, indent=1, ensure_ascii=False))
+        print("wrote", calibration.TABLE, "(validated)" if validated else "(NOT validated: checks beyond 3 %)")
+    for dim, across in ([(2, 24)] if args.quick else [(2, 30), (3, 16)]):
+        eps, _, _ = calibration.epsilon_for(GAMMA, DS, dim, across * DS / 2, table)
+        res = oscillation(dim, across, DS, {"epsilon": eps}, "pair_potential")
         report["oscillation"].append(res)
-        print(f"oscillate {dim}D R/ds={res['radius_over_spacing']:5.2f}: T={res['period_s']*1e3:.4f} ms, "
-              f"theory {res['period_theory_s']*1e3:.4f} ms (γ target, "
-              f"{100*(res['period_s']/res['period_theory_s']-1):+.1f} %), "
-              f"{res['period_theory_laplace_s']*1e3:.4f} ms (γ Laplace {res['gamma_laplace_N_per_m']*1e3:.1f} mN/m); "
-              f"decay {res['decay_time_s']*1e3:.3f} ms vs {res['decay_time_theory_s']*1e3:.3f} ms; "
-              f"offset D∞={res['offset']:.4f}", flush=True)
+        print_oscillation(res)
     for res in report["calibration"]:
         if res["dim"] == 3:
-            k = res["K"]
-            g_thesis = k * res["thesis_epsilon"] / DS**2
+            g_thesis = res["K"] * res["thesis_epsilon"] / DS**2
             print(f"thesis Eq. 4.6 at n={res['n']}: ε = {res['thesis_epsilon']:.3e} J gives "
-                  f"γ = {g_thesis*1e3:.2f} mN/m here; calibrated ε = {GAMMA*DS**2/k:.3e} J")
+                  f"γ = {g_thesis*1e3:.2f} mN/m here; calibrated ε = {GAMMA*DS**2/res['K']:.3e} J")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="2D only, small droplets, nothing stored")
+    ap.add_argument("--model", choices=("csf", "pair_potential"), default="csf")
+    ap.add_argument("--dims", type=lambda v: [int(d) for d in v.split(",")], default=[2, 3],
+                    help="dimensions to calibrate (csf), e.g. 2 or 2,3")
+    ap.add_argument("--out", default=str(ROOT / "results" / "sph_surface_tension"))
+    args = ap.parse_args(argv)
+    import taichi as ti
+
+    ti.init(arch=ti.cpu, default_fp=ti.f64, log_level=ti.WARN)
+    out = Path(args.out) / args.model
+    out.mkdir(parents=True, exist_ok=True)
+    report = {"model": args.model, "calibration": [], "check": [], "oscillation": []}
+    (csf if args.model == "csf" else pair_potential)(args, report)
     _figures(report, out)
     serial = json.loads(json.dumps(report, default=lambda a: np.asarray(a).tolist()))
     (out / "report.json").write_text(json.dumps(serial, indent=1))
-    print("wrote", out / "report.json")
+    print("wrote", out / "report.json", "and", out / "surface_tension.png")
 
 
 def _figures(report, out):
@@ -205,21 +285,22 @@ def _figures(report, out):
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
     for r in report["calibration"] + report["check"]:
         s = r["series"]
-        label = f"{r['dim']}D n={r['n']}"
+        label = f"{r['dim']}D n={r['n']} ds={r['spacing_m']*1e6:.0f} µm"
         ax[0].semilogy(s["time_s"], s["kinetic_energy_J"], label=label)
         ax[1].plot(s["time_s"], np.asarray(s["surface_tension_N_per_m"]) * 1e3, label=label)
-    ax[0].set(xlabel="t [s]", ylabel="kinetic energy [J or J/m]")
-    ax[1].set(xlabel="t [s]", ylabel="γ = R ΔP (/2) [mN/m]", ylim=(-50, 250))
-    ax[1].axhline(72.8, color="k", lw=0.5)
+    ax[0].set(xlabel="t [s]", ylabel="kinetic energy [J or J/m]", title=f"relaxation ({report['model']})")
+    ax[1].set(xlabel="t [s]", ylabel="γ = R ΔP (/2) [mN/m]", ylim=(-50, 250), title="Laplace estimate")
+    ax[1].axhline(GAMMA * 1e3, color="k", lw=0.5)
     for r in report["oscillation"]:
         s = r["series"]
         ax[2].plot(s["time_s"], s["deformation"], label=f"{r['dim']}D SPH")
         ax[2].plot(s["time_s"], s["fit"], "--", label=f"{r['dim']}D fit")
-    ax[2].set(xlabel="t [s]", ylabel="deformation D")
+    ax[2].set(xlabel="t [s]", ylabel="deformation D", title="mode-2 oscillation")
     for a in ax:
         a.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "surface_tension.png", dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

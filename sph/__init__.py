@@ -2,8 +2,9 @@
 
 The solver of thesis chapters 2.11, 3 and 4 (Santacruz Yunga, 2025) in the corrected forms of
 ``PHYSICS.md`` (SPH section): Wendland C2 kernel, summation density, Tait equation of state,
-Lo–Shao/Morris laminar viscosity, the Wang et al. (PCCP 2020) pair potential for surface
-tension, velocity Verlet with the adaptive time step of thesis Eq. 2.69 plus the acoustic CFL,
+Lo–Shao/Morris laminar viscosity, surface tension as a continuum surface force calibrated on
+Laplace's law (sph.surface_force; the default) or the thesis' Wang et al. (PCCP 2020) pair
+potential (sph.pair_potential), velocity Verlet with the adaptive time step of thesis Eq. 2.69 plus the acoustic CFL,
 and a cell-linked neighbour search (counting sort, particles reordered by cell).
 
 Importing :mod:`sph` is cheap: it does not import Taichi. Only entry points (the ``sph`` CLI,

@@ -27,6 +27,7 @@ import numpy as np
 from .pair_potential import CUTOFF_RATIO, broken_bond_tension
 
 TABLE = Path(__file__).with_name("data") / "surface_tension_calibration.json"
+CSF_TABLE = Path(__file__).with_name("data") / "csf_calibration.json"
 
 #: thesis Eq. 4.6 length factor [m] and the atmospheric pressure it uses [Pa]
 THESIS_SF = 1.5668e-9
@@ -77,3 +78,29 @@ def surface_tension_for(epsilon: float, spacing: float, dim: int,
 def thesis_epsilon(volume: float, length: float, n_particles: int) -> float:
     """Thesis Eq. 4.6: ε = S_f P_atm V / (L np) [J]."""
     return THESIS_SF * P_ATM * volume / (length * n_particles)
+
+
+# ---------------------------------------------------------------------- continuum surface force
+def fit_csf(radius_over_spacing, k_raw) -> tuple[float, float]:
+    """(K, ℓ/ds) from the raw CSF's Laplace ratios k_raw = γ_measured/γ of relaxed droplets.
+
+    The outermost particles of a relaxed drop sit ℓ inside its volume-equivalent radius R, so
+    the raw force sees the curvature of radius R − ℓ, and its surface layer carries K times
+    the flat lattice's δ-integral: γ_measured/γ = K R/(R − ℓ), i.e. 1/k_raw = (1 − ℓ/R)/K is
+    linear in ds/R. Least squares over ≥ 2 drops."""
+    x = 1.0 / np.asarray(radius_over_spacing, float)
+    y = 1.0 / np.asarray(k_raw, float)
+    slope, intercept = np.polyfit(x, y, 1)
+    return float(1.0 / intercept), float(-slope / intercept)
+
+
+def csf_constants(dim: int, h_ratio: float, path: Path = CSF_TABLE) -> tuple[tuple[float, float], str]:
+    """((K, ℓ/ds), source) for the CSF at ``h_ratio``: (1, 0) if none is stored for it."""
+    table = load_table(path)
+    entry = table.get(str(dim), {}).get(f"{h_ratio:g}")
+    if entry is None:
+        return (1.0, 0.0), f"continuum surface force, uncalibrated at h = {h_ratio:g} ds in {dim}D"
+    flag = "" if table.get("validated", True) else "; UNVALIDATED: its checks missed the target"
+    return ((entry["K"], entry["inset_over_spacing"]),
+            f"continuum surface force, Laplace calibration (K = {entry['K']:.4f}, "
+            f"ℓ = {entry['inset_over_spacing']:.3f} ds{flag})")

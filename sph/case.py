@@ -8,7 +8,8 @@
     [fluid]
     density = 998.0              # ρ0 [kg/m³]
     viscosity = 1.0e-3           # μ [Pa·s]
-    surface_tension = 0.0728     # γ [N/m]  (or epsilon = ε [J; J/m in 2D]; not both; optional)
+    surface_tension = 0.0728     # γ [N/m]  (or epsilon = ε [J; J/m in 2D] with the pair
+                                 # potential; not both; optional)
     sound_speed = 5.0            # c0 [m/s] (optional: 10 × the scene's reference velocity)
 
     [output]
@@ -19,6 +20,8 @@
     precision = "f64"            # f64 | f32
     cfl = 0.25                   # C in Δt ≤ C h/c0
     h_ratio = 1.8                # h/ds
+    surface_force = "csf"        # csf (γ as given) | pair_potential (the thesis' model: ε from
+                                 # the calibration of sph.calibration, or epsilon as given)
 
     [droplet]                    # the table named after the scene: its keys (sph.scenes.*)
     shape = "box"
@@ -53,6 +56,7 @@ class SolverOptions:
     precision: str = "f64"
     cfl: float = 0.25
     h_ratio: float = 1.8
+    surface_force: str = "csf"
 
 
 @dataclass(frozen=True)
@@ -149,6 +153,12 @@ def parse_case(data: dict, source: str = "case", text: str = "") -> Case:
         raise CaseError(f"{source}: [solver] precision must be 'f64' or 'f32'")
     if not (0 < solver.cfl <= 1 and 1.0 < solver.h_ratio <= 2.5):
         raise CaseError(f"{source}: [solver] cfl must be in (0, 1], h_ratio in (1, 2.5]")
+    if solver.surface_force not in ("csf", "pair_potential"):
+        raise CaseError(f"{source}: [solver] surface_force must be 'csf' or 'pair_potential', "
+                        f"got {solver.surface_force!r}")
+    if fluid.epsilon is not None and solver.surface_force != "pair_potential":
+        raise CaseError(f"{source}: [fluid] epsilon is the pair-potential depth: it needs "
+                        "[solver] surface_force = 'pair_potential'")
     params = _build(SCENES[scene].Params, data.get(scene, {}), f"{source}: [{scene}]")
     return Case(scene, dim, float(data["spacing"]), float(data["end_time"]), fluid, output,
                 solver, params, text)

@@ -14,19 +14,32 @@ from .pair_potential import CUTOFF_RATIO, cohesive_pressure, sigma_for_support
 from .particles import ParticleType
 from .scenes import SCENES
 from .solver import Solver, SolverConfig
+from .surface_force import MAX_CURVATURE
 
 log = logging.getLogger(__name__)
 
 
 class Simulation:
-    def __init__(self, case: Case):
+    """``csf_calibration`` overrides the stored (K, ℓ/ds) of the continuum surface force (the
+    calibration pipeline runs the raw force with (1, 0))."""
+
+    def __init__(self, case: Case, csf_calibration: tuple | None = None):
         self.case = case
         fluid = case.fluid
         self.scene = SCENES[case.scene](case.scene_params, case.dimension, case.spacing, fluid,
                                         case.solver.h_ratio)
         particles = self.scene.particles()
         radius = self.scene.calibration_radius()
-        if fluid.surface_tension:
+        csf = case.solver.surface_force == "csf"
+        override, csf_calibration = csf_calibration, (1.0, 0.0)
+        if csf:
+            epsilon, k, gamma = 0.0, math.nan, fluid.surface_tension or 0.0
+            csf_calibration, source = calibration.csf_constants(case.dimension, case.solver.h_ratio)
+            if override is not None:
+                csf_calibration, source = override, f"continuum surface force, (K, ℓ/ds) = {override} given"
+            if not gamma:
+                source = "surface tension off"
+        elif fluid.surface_tension:
             epsilon, k, source = calibration.epsilon_for(fluid.surface_tension, case.spacing,
                                                          case.dimension, radius)
             gamma = fluid.surface_tension
@@ -38,15 +51,20 @@ class Simulation:
             epsilon, k, gamma, source = 0.0, math.nan, 0.0, "surface tension off"
         sigma = sigma_for_support(2.0 * case.solver.h_ratio * case.spacing)
         cohesion = cohesive_pressure(epsilon, sigma, case.spacing, case.dimension)
-        # c0 ≥ 10 v_ref, and ρ0 c0² ≥ 100 |P_coh| so that cohesion compresses the bulk ≤ 1 %
+        # c0 ≥ 10 v_ref, and ρ0 c0² ≥ 100 times the stress the surface force can make: the
+        # cohesive pressure |P_coh| of the pair potential (so that it compresses the bulk
+        # ≤ 1 %), or the CSF's largest Laplace pressure γ κ_max (a corner, a pinching neck)
+        surface_stress = abs(cohesion) + (gamma * MAX_CURVATURE / (case.solver.h_ratio * case.spacing)
+                                          if csf else 0.0)
         c0 = fluid.sound_speed or 10.0 * max(self.scene.reference_velocity(gamma),
-                                             math.sqrt(abs(cohesion) / fluid.density))
+                                             math.sqrt(surface_stress / fluid.density))
         domain = self.scene.domain()
         config = SolverConfig(
             dim=case.dimension, spacing=case.spacing, rho0=fluid.density, mu=fluid.viscosity,
             c0=c0, gravity=self.scene.gravity(), lower=domain.lower, upper=domain.upper,
             periodic=domain.periodic, region_lower=domain.region_lower,
             region_upper=domain.region_upper, epsilon=epsilon, sigma=sigma,
+            surface_tension=gamma if csf else 0.0, csf_calibration=csf_calibration,
             free_surface=self.scene.free_surface, h_ratio=case.solver.h_ratio,
             cfl=case.solver.cfl)
         self.solver = Solver(particles, config)
@@ -55,8 +73,10 @@ class Simulation:
         self.parameters = {
             "scene": case.scene, "dimension": case.dimension, "spacing_m": case.spacing,
             "smoothing_length_m": config.h, "sound_speed_m_per_s": c0,
+            "surface_force": case.solver.surface_force,
             "epsilon": epsilon, "sigma_m": sigma, "cohesive_pressure_Pa": cohesion, "cutoff_m": CUTOFF_RATIO * sigma,
             "surface_tension_target_N_per_m": gamma, "calibration_K": k,
+            "csf_K": csf_calibration[0], "csf_inset_over_spacing": csf_calibration[1],
             "calibration_source": source, "n_fluid": particles.count(ParticleType.FLUID),
             "n_wall": particles.count(ParticleType.WALL), "end_time_s": case.end_time,
             "precision": case.solver.precision,
@@ -66,10 +86,10 @@ class Simulation:
         log.info("%s %dD: %d fluid + %d wall particles, ds = %.3g m, c0 = %.3g m/s, "
                  "eps = %.4g (%s)", case.scene, case.dimension, self.parameters["n_fluid"],
                  self.parameters["n_wall"], case.spacing, c0, epsilon, source)
-        if fluid.surface_tension and ("UNVALIDATED" in source or "no calibration" in source):
-            log.warning("surface tension %.4g N/m: eps from a %s; the droplet's Laplace "
-                        "pressure need not match it (pipelines/sph_surface_tension.py)",
-                        fluid.surface_tension, source)
+        if fluid.surface_tension and any(flag in source for flag in ("UNVALIDATED", "no calibration",
+                                                                      "uncalibrated")):
+            log.warning("surface tension %.4g N/m: %s; the droplet's Laplace pressure need not "
+                        "match it (pipelines/sph_surface_tension.py)", fluid.surface_tension, source)
 
     def sample(self) -> dict[str, float]:
         """One diagnostics row: time, step, Δt, the run-wide and the scene's diagnostics."""

@@ -17,7 +17,13 @@ Acceleration of a fluid particle i (thesis Eq. 2.63 in the symmetric form of Eq.
           + C Σ_j m_j 4 ν_ij (r_ij·∇_i W_ij) v_ij / ((ρ_i+ρ_j)(r_ij² + 0.01 h²))   (viscosity)
           + Σ_j F_ij / m_i                                          (Wang pair potential)
           − Σ_j m_j R (W_ij/W(ds))⁴ ∇_i W_ij                         (anti-clumping)
+          + S γ κ_i ∇c_i / ρ0                                       (or: continuum surface force)
           + g                                                       (body force)
+
+Surface tension is one of two models: the pair potential with its anti-clumping term (the
+thesis' model), or the continuum surface force of :mod:`sph.surface_force` (normals from the
+colour gradient of the density loop, smoothed in one extra pass; curvature and force in the
+force loop; its net force removed after it).
 
 The anti-clumping term is Monaghan's artificial pressure (J. Comput. Phys. 159, 2000) for the
 pairs the pair potential acts on, with R = |P_coh|/ρ0² and P_coh the cohesive (negative) pair
@@ -48,6 +54,7 @@ from .kernels import WendlandC2, wendland
 from .neighbours import CellGrid
 from .pair_potential import WangPotential, cohesive_pressure
 from .particles import N_TYPES, ParticleSet, ParticleType
+from .surface_force import SurfaceForce, capillary_time_step
 from .viscosity import Newtonian, laminar_term, lattice_correction
 from .walls import AdamiWalls
 
@@ -67,8 +74,10 @@ class SolverConfig:
 
     spacing : particle spacing ds [m];  h = h_ratio · ds (thesis: 1.8), support 2h
     rho0, mu, c0 : reference density [kg/m³], dynamic viscosity [Pa·s], sound speed [m/s]
-    epsilon : fluid–fluid pair-potential depth ε [J; J/m in 2D]; 0 switches surface tension off
+    epsilon : fluid–fluid pair-potential depth ε [J; J/m in 2D]; 0 switches it off
     sigma : pair-potential zero crossing σ [m] (see sph.pair_potential for the choice)
+    surface_tension : γ [N/m] of the continuum surface force (sph.surface_force); 0: off
+    csf_calibration : its (K, ℓ/ds) from sph.calibration.csf_constants
     gravity : body force per unit mass [m/s²], d components
     free_surface : clamp the EOS at p ≥ 0 (see sph.eos)
     lower, upper, periodic : the box of the neighbour grid, and which axes wrap
@@ -89,6 +98,8 @@ class SolverConfig:
     region_upper: tuple
     epsilon: float = 0.0
     sigma: float = 0.0
+    surface_tension: float = 0.0
+    csf_calibration: tuple = (1.0, 0.0)
     free_surface: bool = False
     h_ratio: float = 1.8
     cfl: float = 0.25
@@ -130,6 +141,13 @@ class Solver:
         eps[ParticleType.FLUID, ParticleType.FLUID] = config.epsilon
         self.eps_table.from_numpy(eps.astype(ti.lang.util.to_numpy_type(self.eps_table.dtype)))
         self.has_pair = bool(config.epsilon != 0.0)
+        self.has_csf = bool(config.surface_tension > 0.0)
+        if self.has_pair and self.has_csf:
+            raise ValueError("choose one surface-tension model: the pair potential or the CSF")
+        self.csf = SurfaceForce(self.f, self.grid, self.kernel, config.surface_tension, config.spacing,
+                                config.rho0, config.csf_calibration)
+        self.dt_capillary = (capillary_time_step(config.rho0, config.h, config.surface_tension)
+                             if self.has_csf else math.inf)
         # anti-clumping term: R = |P_coh|/ρ0², f = W(r)/W(ds)
         self.w_ds = float(wendland(config.spacing, config.h, config.dim))
         self.r_art = abs(cohesive_pressure(config.epsilon, self.pair.sigma, config.spacing,
@@ -140,7 +158,7 @@ class Solver:
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
-                                         nu=float, rho=float, m=float, kind=ti.i32)
+                                         nu=float, rho=float, m=float, kind=ti.i32, n=self.vec, curv=float, moment=float)
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
                                 config.mu / config.rho0)
@@ -174,7 +192,10 @@ class Solver:
                 self.f.rho[i] = rho
                 self.f.p[i] = p
                 self.f.p_rho2[i] = p / (rho * rho)
-                self.f.surface[i] = self.kernel.h * acc.grad.norm() / self.eos.rho0
+                s = self.kernel.h * acc.grad.norm() / self.eos.rho0
+                self.f.surface[i] = s
+                if ti.static(self.has_csf):
+                    self.csf.set_raw_normal(i, acc.grad, s)
 
     @ti.func
     def _force_task(self, i, j, r, r2, acc: ti.template()):
@@ -200,6 +221,13 @@ class Solver:
                 fr = self.pair.force_factor(r2, eps)
                 acc.a += (fr / acc.m) * r
                 acc.virial += fr * r2
+        if ti.static(self.has_csf):
+            nj = self.f.normal[j]
+            if nj.norm_sqr() > 0.0:
+                vol = mj / self.f.rho[j]
+                t_grad = grad_w - acc.n.dot(grad_w) * acc.n  # P ∇W
+                acc.curv += vol * (nj - acc.n).dot(t_grad)
+                acc.moment -= vol * r.dot(t_grad)
 
     @ti.kernel
     def forces(self):
@@ -208,9 +236,17 @@ class Solver:
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
                             nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
-                            kind=self.f.kind[i])
+                            kind=self.f.kind[i], n=self.vec(0.0),
+                            curv=0.0, moment=0.0)
+                if ti.static(self.has_csf):
+                    acc.n = self.f.normal[i]
                 self.grid.for_each_neighbour(i, self._force_task, acc)
-                self.f.a[i] = acc.a + self.visc_correction * acc.visc + self.g
+                a = acc.a + self.visc_correction * acc.visc + self.g
+                if ti.static(self.has_csf):
+                    a_csf = self.csf.acceleration(acc.n, self.f.surface[i], acc.curv, acc.moment)
+                    self.csf.add_to_net(acc.m, a_csf)
+                    a += a_csf
+                self.f.a[i] = a
                 self.f.virial[i] = acc.virial
 
     # ------------------------------------------------------------------ step
@@ -222,6 +258,8 @@ class Solver:
         except OverflowError as exc:
             raise SolverError(f"at t = {self.t:.6g} s (step {self.steps}): {exc}") from None
         self.density_and_pressure()
+        if self.has_csf:
+            self.csf.smooth_normals()
         for hook in self.pressure_hooks:
             hook(self)
         self.walls.apply()
@@ -229,6 +267,8 @@ class Solver:
         for hook in self.hooks:
             hook(self)
         self.forces()
+        if self.has_csf:
+            self.csf.remove_net_force()
         for hook in self.post_force_hooks:
             hook(self)
 
@@ -249,7 +289,11 @@ class Solver:
         self.integrator.kick(0.0)
         status = self.integrator.status.to_numpy()
         self._check(status)
-        self.dt = self.integrator.time_step(self.config.h, self.config.c0, self.config.cfl, status)
+        self.dt = self._time_step(status)
+
+    def _time_step(self, status) -> float:
+        return min(self.integrator.time_step(self.config.h, self.config.c0, self.config.cfl, status),
+                   self.dt_capillary)
 
     def step(self) -> float:
         """Advance one step of the current Δt; return the Δt taken."""
@@ -261,5 +305,5 @@ class Solver:
         self.steps += 1
         status = self.integrator.status.to_numpy()
         self._check(status)
-        self.dt = self.integrator.time_step(self.config.h, self.config.c0, self.config.cfl, status)
+        self.dt = self._time_step(status)
         return dt

@@ -15,7 +15,10 @@ Diagnostics (one row per call):
     interior_sph_pressure_Pa   ⟨p_i⟩ over the same particles (the EOS pressure alone: it carries
                             the bulk cohesion −P_coh as well as the Laplace pressure)
     surface_tension_N_per_m Laplace (thesis §4.2): γ = R ΔP (2D), γ = R ΔP / 2 (3D), ΔP the
-                            interior pressure (the ambient pressure is zero)
+                            interior pressure (the ambient pressure is zero): the mechanical
+                            one under the pair potential, whose bulk cohesion the EOS pressure
+                            carries; the EOS pressure under the CSF, which acts only in the
+                            surface layer
     deformation             (I_xx − I_yy)/(I_xx + I_yy) (2D) or (I_zz − (I_xx+I_yy)/2)/tr I (3D),
                             I the second moment of mass about the centre; ∝ a for mode 2
 """
@@ -100,13 +103,14 @@ class Droplet(Scene):
     def diagnostics(self, solver):
         centre, inertia = self.probe.moments()
         p_in, p_sph = self.probe.interior_pressure(centre, 0.5 * self.radius)
+        laplace = p_in if solver.has_pair else p_sph
         trace = np.trace(inertia)
         if self.dim == 2:
             deformation = (inertia[0, 0] - inertia[1, 1]) / trace
-            gamma = self.radius * p_in
+            gamma = self.radius * laplace
         else:
             deformation = (inertia[2, 2] - 0.5 * (inertia[0, 0] + inertia[1, 1])) / trace
-            gamma = 0.5 * self.radius * p_in
+            gamma = 0.5 * self.radius * laplace
         return {"radius_m": self.radius, "interior_pressure_Pa": p_in, "interior_sph_pressure_Pa": p_sph,
                 "surface_tension_N_per_m": gamma, "deformation": float(deformation)}
 

@@ -30,3 +30,19 @@ def test_thesis_epsilon():
     eps = calibration.thesis_epsilon(v, v ** (1 / 3), 8000)
     assert eps == pytest.approx(1.5668e-9 * 101325 * v / (v ** (1 / 3) * 8000))
     assert math.isfinite(eps) and eps > 0
+
+
+def test_csf_fit_recovers_the_inset_model(tmp_path):
+    k, inset = 1.08, 0.7
+    radii = [12.0, 20.0, 30.0]
+    raw = [k * r / (r - inset) for r in radii]
+    assert calibration.fit_csf(radii, raw) == pytest.approx((k, inset))
+
+
+def test_csf_constants_lookup(tmp_path):
+    path = tmp_path / "csf.json"
+    path.write_text('{"2": {"1.8": {"K": 1.1, "inset_over_spacing": 0.5}}, "validated": false}')
+    (k, inset), source = calibration.csf_constants(2, 1.8, path)
+    assert (k, inset) == (1.1, 0.5) and "UNVALIDATED" in source
+    (k3, inset3), source3 = calibration.csf_constants(3, 1.8, path)
+    assert (k3, inset3) == (1.0, 0.0) and "uncalibrated" in source3

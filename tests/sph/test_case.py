@@ -24,6 +24,19 @@ def test_bad_fluid_keys(edit, message):
         parse_case(data, "c.toml")
 
 
+def test_surface_force_choice():
+    assert parse_case(example_case("droplet2d.toml")).solver.surface_force == "csf"
+    with pytest.raises(CaseError, match="surface_force must be 'csf' or 'pair_potential'"):
+        parse_case(example_case("droplet2d.toml", solver={"surface_force": "lj"}))
+    data = example_case("droplet2d.toml")
+    del data["fluid"]["surface_tension"]
+    data["fluid"]["epsilon"] = 1e-7
+    with pytest.raises(CaseError, match="epsilon is the pair-potential depth"):
+        parse_case(data)
+    data["solver"] = {"surface_force": "pair_potential"}
+    assert parse_case(data).fluid.epsilon == 1e-7
+
+
 def test_missing_and_unknown_top_level_keys():
     data = example_case("droplet2d.toml")
     del data["spacing"]

@@ -1,19 +1,21 @@
-"""Square droplet relaxing to a circle under the pair potential (thesis §4.3.1, Fig. 4.3), small.
+"""Square droplets relaxing to circles (thesis §4.3.1, Fig. 4.3), small.
 
-Checks: the polar moment of inertia falls from the square's (π/3 = 1.047 times a disc's of the
-same area) to within 1 % of the disc's; after its peak the kinetic energy falls by four orders
-of magnitude; the Laplace estimate γ = R ΔP is positive and finite.
+Continuum surface force (the default, sph.surface_force), a 24 × 24 square of water at
+μ = 0.05 Pa·s: it rounds to within 1 % of a disc; after its peak the kinetic energy falls
+monotonically (window means) by four orders of magnitude; the centre of mass stays put; and
+the Laplace pressure gives the requested γ within 3 % through the stored calibration (this drop
+is one of the two it was fitted to; the checks at other sizes are in
+pipelines/sph_surface_tension.py).
 
-Not asserted, because it does not hold: a strictly monotonic decay (thesis Fig. 4.3). After
-the first collapse the kinetic energy shows bursts of up to 1e-2 of its peak (window means
-1.6e-10 → 3.2e-8 J/m even at μ = 0.05 Pa·s), when the particle packing rearranges at once: a
-pair potential at the particle scale makes the droplet a soft solid with a small yield stress
-(see sph.pair_potential and the report of pipelines/sph_surface_tension.py).
-The calibration against a target γ is in pipelines/sph_surface_tension.py.
+Pair potential (the thesis' model): the square rounds and comes to rest, but not monotonically —
+after the first collapse the kinetic energy shows bursts of up to 1e-2 of its peak when the
+particle packing rearranges at once (a pair potential at the particle scale makes the droplet a
+soft solid, sph.pair_potential) — and its Laplace estimate is only checked to be positive.
 """
 import math
 
 import numpy as np
+import pytest
 
 from sph.case import parse_case
 from sph.particles import ParticleType
@@ -29,26 +31,49 @@ def roundness(x, mass, area):
     return j / (mass.sum() * area / (2 * math.pi))
 
 
-def test_square_becomes_a_circle_and_comes_to_rest():
-    case = parse_case(example_case("droplet2d.toml", end_time=1.5e-3,
-                                   droplet={"shape": "box", "size": 2.4e-4}))
-    sim = Simulation(case)
+def relax(data, every=10):
+    sim = Simulation(parse_case(data))
     solver = sim.solver
-    area = solver.n_fluid * sim.scene.mass / case.fluid.density
+    area = solver.n_fluid * sim.scene.mass / sim.case.fluid.density
     start = solver.f.to_numpy("x", "mass")
-    assert roundness(start["x"], start["mass"], area) > 1.04  # a 12 × 12 lattice square
+    assert roundness(start["x"], start["mass"], area) > 1.04  # a lattice square
     solver.initialise()
     rows = []
-    while solver.t < case.end_time:
+    while solver.t < sim.case.end_time:
         solver.step()
-        if solver.steps % 10 == 0:
+        if solver.steps % every == 0:
             rows.append(sim.sample())
     end = solver.f.to_numpy("x", "mass", "kind")
     fluid = end["kind"] == ParticleType.FLUID
-    assert roundness(end["x"][fluid], end["mass"][fluid], area) < 1.01
+    return sim, rows, roundness(end["x"][fluid], end["mass"][fluid], area), \
+        np.average(end["x"][fluid], axis=0, weights=end["mass"][fluid]) - np.average(start["x"], axis=0)
+
+
+def kinetic_energy_windows(rows, count=8):
     ke = np.array([r["kinetic_energy_J"] for r in rows])
-    after = ke[np.argmax(ke):]
-    windows = np.array([w.mean() for w in np.array_split(after, 8)])
+    return np.array([w.mean() for w in np.array_split(ke[np.argmax(ke):], count)])
+
+
+def test_csf_square_becomes_a_circle_at_the_laplace_pressure():
+    size, mu = 4.8e-4, 0.05
+    t_cap = math.sqrt(998.0 * (size / math.sqrt(math.pi)) ** 3 / 0.0728)
+    sim, rows, round_end, shift = relax(example_case(
+        "droplet2d.toml", end_time=12 * t_cap, fluid__viscosity=mu,
+        droplet={"shape": "box", "size": size}))
+    assert round_end < 1.01
+    windows = kinetic_energy_windows(rows)
+    assert np.all(np.diff(windows) < 0) and windows[-1] < 1e-4 * windows[0]
+    assert np.linalg.norm(shift) < 0.1 * sim.case.spacing
+    gamma = np.mean([r["surface_tension_N_per_m"] for r in rows[-len(rows) // 4:]])
+    assert gamma == pytest.approx(0.0728, rel=0.03)
+
+
+def test_pair_potential_square_becomes_a_circle_and_comes_to_rest():
+    sim, rows, round_end, _ = relax(example_case(
+        "droplet2d.toml", end_time=1.5e-3, droplet={"shape": "box", "size": 2.4e-4},
+        solver={"surface_force": "pair_potential"}))
+    assert round_end < 1.01
+    windows = kinetic_energy_windows(rows)
     assert windows[-1] < 1e-4 * windows[0]
     assert np.all(windows[1:] < 0.1 * windows[0])
     gamma = np.array([r["surface_tension_N_per_m"] for r in rows[-20:]])
