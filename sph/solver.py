@@ -158,7 +158,8 @@ class Solver:
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
-                                         nu=float, rho=float, m=float, kind=ti.i32, n=self.vec, curv=float, moment=float)
+                                         nu=float, rho=float, m=float, kind=ti.i32,
+                                         n=self.vec, curv=float, moment=float)  # n, curv, moment: CSF
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
                                 config.mu / config.rho0)
@@ -236,8 +237,7 @@ class Solver:
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
                             nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
-                            kind=self.f.kind[i], n=self.vec(0.0),
-                            curv=0.0, moment=0.0)
+                            kind=self.f.kind[i], n=self.vec(0.0), curv=0.0, moment=0.0)
                 if ti.static(self.has_csf):
                     acc.n = self.f.normal[i]
                 self.grid.for_each_neighbour(i, self._force_task, acc)
