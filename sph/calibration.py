@@ -1,4 +1,5 @@
-"""Surface tension ↔ pair-potential depth ε (thesis §4.2, Eq. 4.3–4.6).
+"""Surface-tension calibrations: pair-potential depth ε (thesis §4.2, Eq. 4.3–4.6), and the
+(K, ℓ) of the continuum surface force (sph.surface_force; at the end of this module).
 
 The pair potential (sph.pair_potential) with the bulk-virial-free σ produces a surface tension
 proportional to ε. Dimensional analysis of the Kirkwood–Buff sum at particle number density
@@ -9,7 +10,8 @@ proportional to ε. Dimensional analysis of the Kirkwood–Buff sum at particle 
 with K a pure number of the discretisation (h/ds, σ/ds, r_c/σ) — independent of the fluid, of
 the droplet volume and, up to curvature and discreteness corrections, of the resolution.
 K is measured with Laplace's law on relaxed droplets (γ = R ΔP in 2D, R ΔP/2 in 3D, ΔP the
-mechanical interior pressure; sph.scenes.droplet) by ``pipelines/sph_calibrate_surface_tension.py``
+mechanical interior pressure; sph.scenes.droplet) by ``pipelines/sph_surface_tension.py --model
+pair_potential``
 and stored in ``sph/data/surface_tension_calibration.json`` as K against R/ds; a case asking
 for γ gets ε = γ ds^(d−1)/K(R/ds), interpolated in log(R/ds) and held constant outside the
 measured range.

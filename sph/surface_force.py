@@ -13,17 +13,18 @@ unit normal n̂ = −∇c/|∇c| and the curvature κ = ∇·n̂, the force per 
 
     f_i = S γ κ_i ∇c_i        (inward on a convex surface: the Laplace pressure γκ inside).
 
-Curvature: the normal's gradient J = G M⁻¹, exact for a linear field whatever the neighbours
-(the surface layer samples only half a kernel), and its surface divergence
+Curvature: the surface divergence of the normal,
 
-    κ_i = tr(J P),  P = I − n̂_i n̂_iᵀ,
+    κ_i = (d − 1) tr(P G) / tr(P M),   P = I − n̂_i n̂_iᵀ,
     G = Σ_j V_j (n̂_j − n̂_i) ⊗ ∇_i W_ij,  M = Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij,
 
-which leaves out the derivative along the normal (zero for a unit field; in the thin surface
-layer M is weak along n̂, and that column of J is mostly noise),
-
 over the neighbours j that have a normal (h|∇c_j| ≥ ``NORMAL_THRESHOLD``; deeper particles'
-normals are noise), V_j = m_j/ρ_j. Only particles with a normal feel the force.
+normals are noise), V_j = m_j/ρ_j: the tangential derivative of n̂ over the tangential moment
+of the same neighbours, exact on a circle or sphere whatever part of the kernel the surface
+layer samples, and tr(P M) > 0 always. (The full gradient G M⁻¹ is exact for any linear field,
+but in the thin surface layer M is weak along n̂ and its inverse amplifies noise: relaxing
+squares threw particles off.) Only particles with a normal feel the force; |κ| is clipped at
+``MAX_CURVATURE``/h.
 
 Momentum. The force is not a sum of pair forces, and the noise of κ from particle to particle
 leaves a net force that no reaction balances: a relaxed 2D drop (R/ds = 9) then sails off at
@@ -32,13 +33,21 @@ acts on, so that the surface force alone cannot move the fluid's centre of mass.
 
 The normals are smoothed once before the curvature, n̂_i ∝ Σ_j V_j W_ij n̂_j over the particles
 with a normal: on the staircase surface of a lattice circle (R/ds = 15) the raw normals are
-5.8° off on average and κR comes out 1.21 ± 0.81; smoothed, 2.3° and 1.07 ± 0.35 (with the
-exact normals the same estimate gives 0.995 ± 0.03).
+5.8° off on average and κR comes out 1.21 ± 0.81; smoothed, 2.3° and 1.07 ± 0.35 (full-
+gradient estimate; with the exact normals it gives 0.995 ± 0.03).
 
 S, the lattice normalisation: across a free surface the particles stop where c ≈ ½, so the
 discrete Σ V |∇c| over the surface rows falls short of ∫|∇c| dn = 1 (the jump of c). S is the
 inverse of that sum over the rows of a flat surface of the cubic lattice, computed once from
 the kernel (:func:`delta_normalisation`), like the particle mass and the viscous correction.
+
+Calibration (Laplace, thesis §4.2). The outer particles of a relaxed drop sit ℓ inside its
+volume-equivalent radius R (1.14–1.15 ds in 2D at R/ds = 13.5 and 22.5), so the raw force
+sees the curvature of radius R − ℓ, and the relaxed surface layer carries about 1.04 times the
+flat lattice's δ: the raw Laplace γ is K R/(R − ℓ) times the target. sph.calibration.fit_csf
+gets (K, ℓ) from two relaxed drops (pipelines/sph_surface_tension.py), and the force takes them
+out particle by particle: κ → κ/(1 + ℓκ/(d − 1)), the curvature of the surface ℓ further out,
+and S → S/K. Both depend on R/ds only, so a requested γ gives the same force at any spacing.
 
 Time step: the capillary-wave limit Δt ≤ 0.25 sqrt(ρ0 h³/(2π γ)) (Brackbill et al.).
 """
