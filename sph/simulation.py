@@ -54,8 +54,8 @@ class Simulation:
         # c0 ≥ 10 v_ref, and ρ0 c0² ≥ 100 times the stress the surface force can make: the
         # cohesive pressure |P_coh| of the pair potential (so that it compresses the bulk
         # ≤ 1 %), or the CSF's largest Laplace pressure γ κ_max (a corner, a pinching neck)
-        surface_stress = abs(cohesion) + (gamma * MAX_CURVATURE / (case.solver.h_ratio * case.spacing)
-                                          if csf else 0.0)
+        kappa_max = (case.dimension - 1) * MAX_CURVATURE / (case.solver.h_ratio * case.spacing)
+        surface_stress = abs(cohesion) + (gamma * kappa_max if csf else 0.0)
         c0 = fluid.sound_speed or 10.0 * max(self.scene.reference_velocity(gamma),
                                              math.sqrt(surface_stress / fluid.density))
         domain = self.scene.domain()

@@ -24,7 +24,7 @@ of the same neighbours, exact on a circle or sphere whatever part of the kernel 
 layer samples, and tr(P M) > 0 always. (The full gradient G M⁻¹ is exact for any linear field,
 but in the thin surface layer M is weak along n̂ and its inverse amplifies noise: relaxing
 squares threw particles off.) Only particles with a normal feel the force; |κ| is clipped at
-``MAX_CURVATURE``/h.
+(d − 1) ``MAX_CURVATURE``/h.
 
 Momentum. The force is not a sum of pair forces, and the noise of κ from particle to particle
 leaves a net force that no reaction balances: a relaxed 2D drop (R/ds = 9) then sails off at
@@ -61,7 +61,8 @@ from .kernels import lattice_sum, wendland_grad_factor
 
 #: h|∇c| from which a particle has a surface normal (the surface indicator of sph.solver)
 NORMAL_THRESHOLD = 0.1
-#: |κ| h beyond which curvature is not resolved (a corner, a lone particle): clipped there
+#: principal curvature × h beyond which it is not resolved (a corner, a lone particle): κ is
+#: clipped at (d − 1) MAX_CURVATURE/h (a clip at 0.5/h in 3D held every R/ds ≤ 12 drop at it)
 MAX_CURVATURE = 0.5
 
 
@@ -144,8 +145,8 @@ class SurfaceForce:
         inset ℓ; zero without a normal."""
         a = ti.Vector([0.0] * self.dim)
         if n_i.norm_sqr() > 0.0 and moment > 0.0:
-            kappa = ti.min(ti.max((self.dim - 1) * curv / moment, -MAX_CURVATURE / self.h),
-                           MAX_CURVATURE / self.h)
+            limit = (self.dim - 1) * MAX_CURVATURE / self.h
+            kappa = ti.min(ti.max((self.dim - 1) * curv / moment, -limit), limit)
             kappa /= 1.0 + self.inset * kappa / (self.dim - 1)
             a = -self.scale * self.gamma * kappa * (s / self.h) * n_i / self.rho0
         return a
