@@ -32,7 +32,7 @@ def test_thesis_epsilon():
     assert math.isfinite(eps) and eps > 0
 
 
-def test_csf_fit_recovers_the_inset_model(tmp_path):
+def test_csf_fit_recovers_the_inset_model():
     k, inset = 1.08, 0.7
     radii = [12.0, 20.0, 30.0]
     raw = [k * r / (r - inset) for r in radii]
