@@ -297,7 +297,8 @@ def _figures(report, out):
         ax[2].plot(s["time_s"], s["fit"], "--", label=f"{r['dim']}D fit")
     ax[2].set(xlabel="t [s]", ylabel="deformation D", title="mode-2 oscillation")
     for a in ax:
-        a.legend(fontsize=7)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "surface_tension.png", dpi=110)
     plt.close(fig)
