@@ -23,7 +23,6 @@ class ParticleFields:
     nu : kinematic viscosity [m²/s], per particle (set by the viscosity model each step)
     v_wall : for wall particles, the ghost velocity of the no-slip condition [m/s]
     surface : h |Σ_j (m_j/ρ0) ∇W_ij|, ≈ 0 in the bulk, O(1) at a free surface
-    normal : outward unit surface normal where the surface force needs one, else 0
     virial : Σ_j r_ij·F_ij of the pair force [J, or J/m in 2D]
     """
 
@@ -35,7 +34,6 @@ class ParticleFields:
         self.v = ti.field(vec, self.n)
         self.a = ti.field(vec, self.n)
         self.v_wall = ti.field(vec, self.n)
-        self.normal = ti.field(vec, self.n)
         self.kind = ti.field(ti.i32, self.n)
         self.pid = ti.field(ti.i32, self.n)
         for name in ("mass", "rho", "p", "p_rho2", "nu", "surface", "virial"):

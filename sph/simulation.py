@@ -31,12 +31,14 @@ class Simulation:
         particles = self.scene.particles()
         radius = self.scene.calibration_radius()
         csf = case.solver.surface_force == "csf"
-        override, csf_calibration = csf_calibration, (1.0, 0.0)
+        csf_constants = (1.0, 0.0)
         if csf:
             epsilon, k, gamma = 0.0, math.nan, fluid.surface_tension or 0.0
-            csf_calibration, source = calibration.csf_constants(case.dimension, case.solver.h_ratio)
-            if override is not None:
-                csf_calibration, source = override, f"continuum surface force, (K, ℓ/ds) = {override} given"
+            if csf_calibration is None:
+                csf_constants, source = calibration.csf_constants(case.dimension, case.solver.h_ratio)
+            else:
+                csf_constants = csf_calibration
+                source = f"continuum surface force, (K, ℓ/ds) = {csf_calibration} given"
             if not gamma:
                 source = "surface tension off"
         elif fluid.surface_tension:
@@ -64,7 +66,7 @@ class Simulation:
             c0=c0, gravity=self.scene.gravity(), lower=domain.lower, upper=domain.upper,
             periodic=domain.periodic, region_lower=domain.region_lower,
             region_upper=domain.region_upper, epsilon=epsilon, sigma=sigma,
-            surface_tension=gamma if csf else 0.0, csf_calibration=csf_calibration,
+            surface_tension=gamma if csf else 0.0, csf_calibration=csf_constants,
             free_surface=self.scene.free_surface, h_ratio=case.solver.h_ratio,
             cfl=case.solver.cfl)
         self.solver = Solver(particles, config)
@@ -76,7 +78,7 @@ class Simulation:
             "surface_force": case.solver.surface_force,
             "epsilon": epsilon, "sigma_m": sigma, "cohesive_pressure_Pa": cohesion, "cutoff_m": CUTOFF_RATIO * sigma,
             "surface_tension_target_N_per_m": gamma, "calibration_K": k,
-            "csf_K": csf_calibration[0], "csf_inset_over_spacing": csf_calibration[1],
+            "csf_K": csf_constants[0], "csf_inset_over_spacing": csf_constants[1],
             "calibration_source": source, "n_fluid": particles.count(ParticleType.FLUID),
             "n_wall": particles.count(ParticleType.WALL), "end_time_s": case.end_time,
             "precision": case.solver.precision,

@@ -144,10 +144,11 @@ class Solver:
         self.has_csf = bool(config.surface_tension > 0.0)
         if self.has_pair and self.has_csf:
             raise ValueError("choose one surface-tension model: the pair potential or the CSF")
-        self.csf = SurfaceForce(self.f, self.grid, self.kernel, config.surface_tension, config.spacing,
-                                config.rho0, config.csf_calibration)
-        self.dt_capillary = (capillary_time_step(config.rho0, config.h, config.surface_tension)
-                             if self.has_csf else math.inf)
+        self.csf, self.dt_capillary = None, math.inf
+        if self.has_csf:
+            self.csf = SurfaceForce(self.f, self.grid, self.kernel, config.surface_tension,
+                                    config.spacing, config.rho0, config.csf_calibration)
+            self.dt_capillary = capillary_time_step(config.rho0, config.h, config.surface_tension)
         # anti-clumping term: R = |P_coh|/ρ0², f = W(r)/W(ds)
         self.w_ds = float(wendland(config.spacing, config.h, config.dim))
         self.r_art = abs(cohesive_pressure(config.epsilon, self.pair.sigma, config.spacing,
@@ -223,7 +224,7 @@ class Solver:
                 acc.a += (fr / acc.m) * r
                 acc.virial += fr * r2
         if ti.static(self.has_csf):
-            nj = self.f.normal[j]
+            nj = self.csf.normal[j]
             if nj.norm_sqr() > 0.0:
                 vol = mj / self.f.rho[j]
                 t_grad = grad_w - acc.n.dot(grad_w) * acc.n  # P ∇W
@@ -239,7 +240,7 @@ class Solver:
                             nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
                             kind=self.f.kind[i], n=self.vec(0.0), curv=0.0, moment=0.0)
                 if ti.static(self.has_csf):
-                    acc.n = self.f.normal[i]
+                    acc.n = self.csf.normal[i]
                 self.grid.for_each_neighbour(i, self._force_task, acc)
                 a = acc.a + self.visc_correction * acc.visc + self.g
                 if ti.static(self.has_csf):

@@ -97,7 +97,9 @@ def capillary_time_step(density: float, h: float, surface_tension: float) -> flo
 
 @ti.data_oriented
 class SurfaceForce:
-    """The CSF terms for the solver's loops; γ and S are compile-time constants."""
+    """The CSF terms for the solver's loops; γ and S are compile-time constants. ``normal``
+    holds each particle's smoothed outward unit normal (zero where it has none), recomputed
+    every step before the forces."""
 
     def __init__(self, fields, grid, kernel, surface_tension: float, spacing: float, rho0: float,
                  calibration: tuple = (1.0, 0.0)):
@@ -111,7 +113,8 @@ class SurfaceForce:
         self.h = float(kernel.h)
         self.rho0 = float(rho0)
         self.dim = fields.dim
-        self.raw = ti.Vector.field(self.dim, float, fields.n) if surface_tension > 0 else None
+        self.raw = ti.Vector.field(self.dim, float, fields.n)
+        self.normal = ti.Vector.field(self.dim, float, fields.n)
         self.net = ti.Vector.field(self.dim, float, ())  # Σ m a of the force this step
         self.carriers = ti.field(float, ())  # Σ m of the particles it acts on
 
@@ -130,14 +133,14 @@ class SurfaceForce:
 
     @ti.kernel
     def smooth_normals(self):
-        """fields.normal ← the smoothed unit normals (zero where there is no raw normal)."""
+        """normal ← the smoothed unit normals (zero where there is no raw normal)."""
         for i in range(self.f.n):
             n = ti.Vector([0.0] * self.dim)
             if self.raw[i].norm_sqr() > 0.0:
                 n = self.raw[i] * self.f.mass[i] * self.kernel.self_value / self.f.rho[i]
                 self.grid.for_each_neighbour(i, self._smooth_task, n)
                 n = n.normalized()
-            self.f.normal[i] = n
+            self.normal[i] = n
 
     @ti.func
     def acceleration(self, n_i, s, curv, moment):
@@ -162,7 +165,7 @@ class SurfaceForce:
         """Subtract the step's net force, shared by mass among the particles it acts on."""
         mean = self.net[None] / ti.max(self.carriers[None], 1e-300)
         for i in range(self.f.n):
-            if self.f.normal[i].norm_sqr() > 0.0:
+            if self.normal[i].norm_sqr() > 0.0:
                 self.f.a[i] -= mean
         self.net[None] = ti.Vector([0.0] * self.dim)
         self.carriers[None] = 0.0
