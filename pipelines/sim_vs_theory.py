@@ -4,9 +4,10 @@
                                       [--only water|power-law|3d]
 
 Water (η = 1 mPa·s, θ = 70°, tube 2 cm × 250 µm) in 150 and 300 µm × 1 mm channels at
-ΔP = 300, 400, 500 Pa (sph2d), a power-law liquid (K = 0.1 Pa·sⁿ, n = 0.6, no tube, 30 Pa,
-prefilled to 1.2 mm and filled to 2.6 mm, sph2d at 20 µm: viscous, Re 0.6 → 0.1) and the
-300 µm / 300 Pa water case on the full cross-section (sph3d, coarse).
+ΔP = 300, 400, 500 Pa (sph2d), a power-law liquid (K = 0.1 Pa·sⁿ, n = 0.6, γ = 70 mN/m,
+θ = 90°, no tube, 30 Pa, prefilled to 1.2 mm and filled to 2.6 mm, sph2d at 20 µm: viscous,
+Re 0.6 → 0.1) and the 300 µm / 300 Pa water case on the full cross-section (sph3d, coarse).
+Every SPH case resolves the meniscus' shape (the channel scene's default with γ and θ).
 Each case is run with ``sph run`` (and its ``model = "lumped"`` twin), rendered with
 ``sph render``, and analysed through frontrheo's ``compare`` (which treats a "sph-2d" slice as
 an infinitely wide channel, f = 1). Written to OUT:
@@ -41,7 +42,8 @@ sys.path.insert(0, str(ROOT))
 
 WATER = {"model": "newtonian", "viscosity": "1mPa*s", "density": 998.0,
          "surface_tension": "72.8mN/m", "contact_angle": "70deg"}
-POWER_LAW = {"model": "power-law", "K": 0.1, "n": 0.6, "density": 1000.0}
+POWER_LAW = {"model": "power-law", "K": 0.1, "n": 0.6, "density": 1000.0,
+             "surface_tension": "70mN/m", "contact_angle": "90deg"}
 #: segment length of the segmented velocity [m] where the thesis' 1 mm leaves too few segments
 #: (the power-law run fills 1.4 mm)
 SEGMENT = {"power-law": 0.2e-3}

@@ -32,6 +32,8 @@
     cfl = 0.25                   # acoustic Courant number
     h_ratio = 1.8                # h/ds
     sound_speed = "3m/s"         # c0; default max(10 v_max, sqrt(100 p_max/ρ0)) from the lumped curve
+    surface_force = "csf"        # the meniscus' shape: "csf" (default with γ and θ) keeps it with a
+                                 #   surface force (sph.scenes.channel); "none": a bare free surface
     shear_rate_min = "5/s"       # power law: μ = K γ̇ⁿ⁻¹ with γ̇ clipped to [min, max];
     shear_rate_max = "1e5/s"     #   defaults 0.05× and 100× the lumped γ̇_a range
 
@@ -52,6 +54,7 @@ from .case import CaseError
 
 MODELS = ("lumped", "sph2d", "sph3d")
 FRONTS = ("leading-edge", "volume")
+SURFACE_FORCES = ("csf", "none")
 GENERATORS = {"lumped": "lumped", "sph2d": "sph-2d", "sph3d": "sph-3d"}
 
 
@@ -98,6 +101,7 @@ class ChannelSolver:
     sound_speed: float | None = None
     shear_rate_min: float | None = None
     shear_rate_max: float | None = None
+    surface_force: str = "csf"
 
 
 @dataclass(frozen=True)
@@ -128,6 +132,13 @@ class ChannelCase:
     @property
     def dimension(self) -> int:
         return 3 if self.model == "sph3d" else 2
+
+    @property
+    def meniscus_resolved(self) -> bool:
+        """Whether the particles carry a surface force that keeps the meniscus' shape (sph2d,
+        sph3d with ``surface_force = "csf"``, sph.scenes.channel); p_c joins the inlet
+        pressure either way."""
+        return self.model != "lumped" and self.solver.surface_force == "csf"
 
     def attributes(self) -> dict:
         """Every case parameter as flat run.h5 attributes (SI, units in the names)."""
@@ -288,19 +299,25 @@ def parse_channel_case(data: dict, source: str = "case", text: str = "") -> Chan
 
     where = f"{source}: [solver]"
     so = _table(data, "solver", {"precision", "cfl", "h_ratio", "sound_speed", "shear_rate_min",
-                                 "shear_rate_max"}, source, required=False)
+                                 "shear_rate_max", "surface_force"}, source, required=False)
     solver = ChannelSolver(
         precision=so.get("precision", "f64"), cfl=_number(so, "cfl", where, False) or 0.25,
         h_ratio=_number(so, "h_ratio", where, False) or 1.8,
         sound_speed=_dimensioned(so, "sound_speed", "[length]/[time]", "m/s", where),
         shear_rate_min=_dimensioned(so, "shear_rate_min", "1/[time]", "1/s", where),
-        shear_rate_max=_dimensioned(so, "shear_rate_max", "1/[time]", "1/s", where))
+        shear_rate_max=_dimensioned(so, "shear_rate_max", "1/[time]", "1/s", where),
+        surface_force=so.get("surface_force", "csf" if fluid.surface_tension else "none"))
     if solver.precision not in ("f64", "f32"):
         raise CaseError(f"{where}: precision must be 'f64' or 'f32'")
     if not (0 < solver.cfl <= 1 and 1.0 < solver.h_ratio <= 2.5):
         raise CaseError(f"{where}: cfl must be in (0, 1], h_ratio in (1, 2.5]")
     if solver.sound_speed is not None and not solver.sound_speed > 0:
         raise CaseError(f"{where}: sound_speed must be positive")
+    if solver.surface_force not in SURFACE_FORCES:
+        raise CaseError(f"{where}: surface_force must be one of {', '.join(SURFACE_FORCES)}, "
+                        f"got {solver.surface_force!r}")
+    if solver.surface_force == "csf" and not fluid.surface_tension:
+        raise CaseError(f"{where}: surface_force = \"csf\" needs [fluid] surface_tension and contact_angle")
 
     start = _q(data, "start_position", "length", source, required=False)
     case = ChannelCase(model, spacing, end_time, end_position, geometry, fluid, output, solver, text,

@@ -40,10 +40,14 @@ class TaitEOS:
 
     @ti.func
     def pressure(self, rho):
+        return ti.max(self.tension_pressure(rho), self.p_min)
+
+    @ti.func
+    def tension_pressure(self, rho):
+        """B ((ρ/ρ0)⁷ − 1), never clamped (liquid that may carry tension)."""
         s = rho / self.rho0
         s2 = s * s
-        s7 = s2 * s2 * s2 * s
-        return ti.max(self.B * (s7 - 1.0), self.p_min)
+        return self.B * (s2 * s2 * s2 * s - 1.0)
 
     @ti.func
     def density(self, p):

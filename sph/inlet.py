@@ -99,17 +99,15 @@ class PressureInlet:
                 self.f.v_wall[i][0] = -self.f.v_wall[i][0]
 
     @ti.kernel
-    def bulk_tension(self, B: float, rho0: float, threshold: float):
+    def bulk_tension(self, eos: ti.template(), threshold: float):
         """Unclamped Tait pressure (tension allowed) for bulk fluid particles, surface
         indicator below ``threshold``: the free-surface clamp p ≥ 0 (sph.eos) is for the
         kernel-truncation deficit at a surface, not for liquid that is being stretched."""
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID and self.f.surface[i] < threshold:
                 rho = self.f.rho[i]
-                if rho < rho0:
-                    s = rho / rho0
-                    s2 = s * s
-                    p = B * (s2 * s2 * s2 * s - 1.0)
+                if rho < eos.rho0:
+                    p = eos.tension_pressure(rho)
                     self.f.p[i] = p
                     self.f.p_rho2[i] = p / (rho * rho)
 

@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from . import __version__
+from . import __version__, calibration
 from .channel_case import ChannelCase
 
 log = logging.getLogger(__name__)
@@ -100,11 +100,16 @@ class ChannelSimulation:
         domain = scene.domain()
         c0 = scene.sound_speed()
         K, n = case.fluid.K, case.fluid.n
-        mu_ref = K * (6.0 * max(scene.u_end, 1e-12) / case.geometry.height) ** (n - 1.0)
+        mu_ref = scene.reference_viscosity
+        gamma = scene.meniscus_tension
+        csf_constants, csf_source = (1.0, 0.0), "meniscus not resolved"
+        if gamma > 0:
+            csf_constants, csf_source = calibration.csf_constants(case.dimension, case.solver.h_ratio)
         self.config = SolverConfig(
             dim=case.dimension, spacing=case.spacing, rho0=case.fluid.density, mu=mu_ref, c0=c0,
             gravity=(0.0,) * case.dimension, lower=domain.lower, upper=domain.upper,
             periodic=domain.periodic, region_lower=domain.region_lower, region_upper=domain.region_upper,
+            surface_tension=gamma, csf_calibration=csf_constants, csf_free_body=False,
             free_surface=True, h_ratio=case.solver.h_ratio, cfl=case.solver.cfl)
         self.solver = Solver(self.particles, self.config)
         scene.attach(self.solver)
@@ -125,7 +130,12 @@ class ChannelSimulation:
             "viscosity_max_Pa_s": scene.viscosity_max,
             "viscosity_min_Pa_s": K * scene.shear_rate_range[1] ** (n - 1.0) if n != 1 else K,
             "inlet": "body-force buffer (sph.inlet), p_in = ΔP + p_c − ΔP_tube(Q)",
-            "meniscus": "not resolved: p_c added to the inlet pressure",
+            "meniscus": ("shape resolved: continuum surface force of γ_p, square to the walls (sph.wetting); "
+                         "p_c added to the inlet pressure" if gamma > 0
+                         else "not resolved: p_c added to the inlet pressure"),
+            "meniscus_surface_tension_N_m": gamma,
+            "meniscus_capillary_number": mu_ref * scene.u_peak / gamma if gamma > 0 else math.nan,
+            "calibration_source": csf_source,
         })
         log.info("channel %s: %d fluid + %d wall particles, ds = %.3g m, c0 = %.3g m/s, "
                  "buffer %.3g mm, lumped end %.4g s", case.generator, self.parameters["n_fluid"],

@@ -29,7 +29,8 @@ squares threw particles off.) Only particles with a normal feel the force; |κ| 
 Momentum. The force is not a sum of pair forces, and the noise of κ from particle to particle
 leaves a net force that no reaction balances: a relaxed 2D drop (R/ds = 9) then sails off at
 0.4 m/s. The net force of each step is subtracted, shared by mass among the particles the force
-acts on, so that the surface force alone cannot move the fluid's centre of mass.
+acts on, so that the surface force alone cannot move the fluid's centre of mass. Not so where
+walls take the reaction (``free_body=False``: the channel's meniscus, sph.scenes.channel).
 
 The normals are smoothed once before the curvature, n̂_i ∝ Σ_j V_j W_ij n̂_j over the particles
 with a normal: on the staircase surface of a lattice circle (R/ds = 15) the raw normals are
@@ -57,7 +58,8 @@ import math
 import numpy as np
 import taichi as ti
 
-from .kernels import lattice_sum, wendland_grad_factor
+from .kernels import lattice_sum, wendland, wendland_grad_factor
+from .particles import ParticleType
 
 #: h|∇c| from which a particle has a surface normal (the surface indicator of sph.solver)
 NORMAL_THRESHOLD = 0.1
@@ -66,12 +68,14 @@ NORMAL_THRESHOLD = 0.1
 MAX_CURVATURE = 0.5
 
 
-def colour_gradient_rows(spacing: float, h: float, dim: int) -> np.ndarray:
-    """h|∇c| on the rows 0, 1, 2, … below a flat free surface of the cubic lattice."""
+def surface_rows(spacing: float, h: float, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """(h|∇c|, c) on the rows 0, 1, 2, … below a flat free surface of the cubic lattice, down to
+    the first row the support does not reach the surface from: the surface indicator and the
+    kernel coverage c = Σ_j (m_j/ρ0) W_ij (self included; ρ/ρ0 of a row at rest)."""
     reach = int(math.ceil(2.0 * h / spacing))
     volume = 1.0 / lattice_sum(spacing, h, dim)  # m/ρ0 per particle [m^d]
     lateral = np.array(list(itertools.product(range(-reach, reach + 1), repeat=dim - 1)), float)
-    rows = []
+    indicator, coverage = [], []
     for depth in range(reach + 1):  # the particle at (0, …, −depth); neighbours with y ≤ 0
         offsets = np.array([[*t, y] for t in lateral for y in range(-depth - reach, 1)], float)
         offsets[:, -1] += depth  # j − i, in units of ds
@@ -79,13 +83,14 @@ def colour_gradient_rows(spacing: float, h: float, dim: int) -> np.ndarray:
         r = np.linalg.norm(r_vec, axis=1)
         keep = r > 0
         grad = np.sum((volume * wendland_grad_factor(r[keep], h, dim))[:, None] * (-r_vec[keep]), axis=0)
-        rows.append(h * np.linalg.norm(grad))
-    return np.array(rows)
+        indicator.append(h * np.linalg.norm(grad))
+        coverage.append(volume * float(np.sum(wendland(r[r < 2.0 * h], h, dim))))
+    return np.array(indicator), np.array(coverage)
 
 
 def delta_normalisation(spacing: float, h: float, dim: int) -> float:
     """S: one over Σ_rows ds |∇c| over the rows with a normal, on the flat lattice surface."""
-    rows = colour_gradient_rows(spacing, h, dim)
+    rows, _ = surface_rows(spacing, h, dim)
     live = rows >= NORMAL_THRESHOLD
     return 1.0 / float(np.sum(rows[live]) * spacing / h)
 
@@ -102,7 +107,7 @@ class SurfaceForce:
     every step before the forces."""
 
     def __init__(self, fields, grid, kernel, surface_tension: float, spacing: float, rho0: float,
-                 calibration: tuple = (1.0, 0.0)):
+                 calibration: tuple = (1.0, 0.0), free_body: bool = True):
         self.f = fields
         self.grid = grid
         self.kernel = kernel
@@ -113,6 +118,7 @@ class SurfaceForce:
         self.h = float(kernel.h)
         self.rho0 = float(rho0)
         self.dim = fields.dim
+        self.free_body = bool(free_body)
         self.raw = ti.Vector.field(self.dim, float, fields.n)
         self.normal = ti.Vector.field(self.dim, float, fields.n)
         self.net = ti.Vector.field(self.dim, float, ())  # Σ m a of the force this step
@@ -129,14 +135,16 @@ class SurfaceForce:
 
     @ti.func
     def _smooth_task(self, i, j, r, r2, acc: ti.template()):
-        acc += (self.f.mass[j] / self.f.rho[j]) * self.kernel.value(ti.sqrt(r2)) * self.raw[j]
+        if self.f.kind[j] == ParticleType.FLUID:
+            acc += (self.f.mass[j] / self.f.rho[j]) * self.kernel.value(ti.sqrt(r2)) * self.raw[j]
 
     @ti.kernel
     def smooth_normals(self):
-        """normal ← the smoothed unit normals (zero where there is no raw normal)."""
+        """normal ← the smoothed unit normals of the fluid particles (zero where there is no raw
+        normal, and on wall particles, whose slots in ``raw`` are stale after a reorder)."""
         for i in range(self.f.n):
             n = ti.Vector([0.0] * self.dim)
-            if self.raw[i].norm_sqr() > 0.0:
+            if self.f.kind[i] == ParticleType.FLUID and self.raw[i].norm_sqr() > 0.0:
                 n = self.raw[i] * self.f.mass[i] * self.kernel.self_value / self.f.rho[i]
                 self.grid.for_each_neighbour(i, self._smooth_task, n)
                 n = n.normalized()
@@ -156,7 +164,7 @@ class SurfaceForce:
 
     @ti.func
     def add_to_net(self, mass, a):
-        if a.norm_sqr() > 0.0:
+        if ti.static(self.free_body) and a.norm_sqr() > 0.0:
             self.net[None] += mass * a
             self.carriers[None] += mass
 

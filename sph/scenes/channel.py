@@ -14,9 +14,29 @@ channel walls are no-slip (Adami). Walls are WALL_LAYERS of wall particles; a fl
 past the first layer of wall particles (half a spacing beyond the wall surface) stops the run
 (sph.integrator: "leaked through a wall"). Free-surface particles at the contact line touch
 the wall surface, so the surface itself would flag them.
-The meniscus is not resolved (no surface tension or wetting in the particles): the
-capillary pressure p_c = 2γ cos θ (1/b + 1/w) enters the inlet pressure instead, and the
-front is a free surface at zero gauge pressure. The front's leading edge is recorded every
+The meniscus. With ``surface_force = "csf"`` (the default where the case gives γ and θ) the
+particles carry the continuum surface force (sph.surface_force), which keeps the front's
+shape: without it the free surface is drawn out into a tongue whose lead grows with time, and
+the leading edge misreads the flow (R² 0.93–0.94 and η 13–15 % low against the lumped curve at
+300 µm). Three choices make it hold:
+
+* the tension the particles carry is the least that keeps the meniscus quasi-static,
+  γ_p = min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²)) with Ca = ``MENISCUS_CAPILLARY`` and Oh =
+  ``MENISCUS_OHNESORGE``, not the liquid's γ. Two things were measured (water, b = 300 µm,
+  300 Pa, ds = 15 µm, 4 mm): the CSF's particle-scale noise is not damped below Oh ≈ 0.07
+  (at ds = 30 µm fronts broke up within 3000 steps at Oh = 0.041, γ = 20 mN/m); and the contact
+  line drags, bulging the meniscus forward into a back pressure that grows with γ_p: the
+  column runs 1.3 %, 4.7 % and 14 % behind the lumped curve at γ_p = 6.7, 13.6 and 26.7 mN/m
+  (η from the leading edge +0.9 %, +5.1 %, +17 %). The shape needs only a small capillary
+  number μU/γ_p (recorded in the run file);
+* the interface meets the walls at 90° (sph.wetting), so the meniscus carries no capillary
+  pressure, and the whole p_c = 2γ cos θ (1/b + 1/w) stays in the inlet's drive, as without
+  the surface force;
+* the surface particles' pressure has its kernel-truncation deficit taken out instead of being
+  clamped at p ≥ 0 (sph.surface_pressure), so that the surface rows are held to the liquid.
+
+With ``"none"`` the front is a free surface at zero gauge pressure. The lumped counterpart is
+driven by ΔP + p_c either way. The front's leading edge is recorded every
 step (sph.front). Contact-line particles are kept out of the walls by a short-range guard of
 the wall planes (sph.contact).
 
@@ -41,6 +61,9 @@ from ..front import LeadingEdge
 from ..inlet import PressureInlet
 from ..materials import Fluid
 from ..particles import ParticleSet, ParticleType
+from ..surface_force import MAX_CURVATURE
+from ..surface_pressure import DeficitPressure
+from ..wetting import NeutralWetting
 from .base import WALL_LAYERS, Domain, Scene
 
 #: buffer length beyond the filled length, in kernel supports
@@ -53,6 +76,12 @@ BULK_TENSION = 0.1
 START_FRACTION = 0.15
 #: the channel's end is open: liquid may leave it (up to this far) without counting as a leak [m]
 OUTLET_REACH = 0.1
+#: distance from a wall plane within which the meniscus is turned square to it, in spacings (sph.wetting)
+WETTING_REACH = 1.0
+#: the meniscus' capillary number μ U_peak/γ_p and particle-scale Ohnesorge number
+#: μ/sqrt(ρ0 γ_p ds), the least of each its surface tension γ_p keeps
+MENISCUS_CAPILLARY = 0.02
+MENISCUS_OHNESORGE = 0.1
 #: free slip at the contact line (sph.contact.ContactLineSlip)
 CONTACT_SLIP = True
 
@@ -77,6 +106,7 @@ class Channel(Scene):
         self.slice = case.dimension == 2
         self.drive = g.pressure + (0.0 if fl.surface_tension is None else
                                    capillary_pressure(fl.surface_tension, fl.contact_angle, self.channel))
+        self.resolved = case.meniscus_resolved
         self.K, self.n = fl.K, fl.n
         ds = case.spacing
         super().__init__(case, case.dimension, ds, Fluid(fl.density, fl.K), case.solver.h_ratio)
@@ -168,7 +198,8 @@ class Channel(Scene):
 
     def sound_speed(self) -> float:
         """c0 = max(10 U_peak, sqrt(100 p_max/ρ0), c_free): |Δρ/ρ0| ≲ 1 % at the largest
-        pressure, and no lower than the c_free = cfl h/Δt_ν at which the acoustic step equals
+        pressure (or the surface force's largest, γ_p κ_max), and no lower than the c_free =
+        cfl h/Δt_ν at which the acoustic step equals
         the viscous one (Δt_ν = 0.25 h²/(9 ν_max), sph.integrator): where viscosity limits the
         step (viscous and shear-thinning liquids) a stiffer fluid costs nothing (the shipped
         power-law liquid at 15 µm: c0 1.7 → 9.2 m/s, same Δt, and the bulk density error over the
@@ -177,7 +208,25 @@ class Channel(Scene):
             return self.case.solver.sound_speed
         nu_max = self.viscosity_max / self.fluid.density
         c_free = self.case.solver.cfl * 36.0 * nu_max / self.h
-        return max(10.0 * self.u_peak, math.sqrt(100.0 * self.p_max / self.fluid.density), c_free)
+        # and the largest Laplace pressure the surface force can make (sph.simulation)
+        p_max = max(self.p_max, self.meniscus_tension * (self.dim - 1) * MAX_CURVATURE / self.h)
+        return max(10.0 * self.u_peak, math.sqrt(100.0 * p_max / self.fluid.density), c_free)
+
+    @property
+    def reference_viscosity(self) -> float:
+        """μ at the lumped wall shear rate 6U/b of the end of the run [Pa·s]."""
+        return self.K * (6.0 * max(self.u_end, 1e-12) / self.case.geometry.height) ** (self.n - 1.0)
+
+    @property
+    def meniscus_tension(self) -> float:
+        """γ_p, the surface tension the particles carry [N/m]: 0 unless the meniscus is
+        resolved, then min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²)) with μ the reference viscosity."""
+        if not self.resolved:
+            return 0.0
+        mu = self.reference_viscosity
+        quasi_static = mu * self.u_peak / MENISCUS_CAPILLARY
+        stable = mu**2 / (self.fluid.density * self.spacing * MENISCUS_OHNESORGE**2)
+        return min(self.case.fluid.surface_tension, quasi_static, stable)
 
     @property
     def viscosity_max(self) -> float:
@@ -201,7 +250,14 @@ class Channel(Scene):
                                         *self.shear_rate_range, self.spacing)
         if BULK_TENSION is not None:  # before the wall BC, which extrapolates the fluid pressure
             solver.pressure_hooks.append(
-                lambda s: self.inlet.bulk_tension(s.eos.B, s.eos.rho0, BULK_TENSION))
+                lambda s: self.inlet.bulk_tension(s.eos, BULK_TENSION))
+        self.wetting = None
+        if self.resolved:  # the channel side of the buffer (its back face is the inlet's)
+            x_inlet = -0.5 * BUFFER_MARGIN_SUPPORTS * 2 * self.h
+            self.wetting = NeutralWetting(solver.f, solver.csf.normal, self._cross(),
+                                          WETTING_REACH * self.spacing, x_inlet)
+            surface = DeficitPressure(solver.f, solver.eos, self.spacing, self.h, x_inlet)
+            solver.pressure_hooks.append(lambda s: surface.apply())
         solver.hooks.append(self._before_forces)
         solver.post_force_hooks.append(self._after_forces)
 
@@ -221,6 +277,8 @@ class Channel(Scene):
 
     def _before_forces(self, solver) -> None:
         self.inlet.free_slip()
+        if self.wetting is not None:
+            self.wetting.apply()
         if self.slip is not None:
             self.slip.apply(self.edge.contact_line)
 
