@@ -102,7 +102,7 @@ class ContactLineSlip:
                 acc = self.acc_t(w=0.0, sw=0.0)
                 self.grid.for_each_neighbour(i, self._gather, acc)
                 if acc.w > 0.0 and acc.sw > self.threshold * acc.w:
-                    self.f.v_wall[i][0] = -self.f.v_wall[i][0]
+                    self.f.v_seen[i][0] = -self.f.v_seen[i][0]
                     self.active[None] += 1.0
 
     def count(self) -> int:

@@ -21,7 +21,8 @@ class ParticleFields:
     kind, pid, mass : :class:`~sph.particles.ParticleType`, original index, mass [kg or kg/m]
     rho, p, p_rho2 : density [kg/m³], pressure [Pa], p/ρ² [m⁵/(kg s²)]
     nu : kinematic viscosity [m²/s], per particle (set by the viscosity model each step)
-    v_wall : for wall particles, the ghost velocity of the no-slip condition [m/s]
+    v_seen : the velocity a particle shows its neighbours' viscous terms: its own for fluid,
+        the ghost velocity of the no-slip condition for walls [m/s] (set by sph.walls each step)
     surface : h |Σ_j (m_j/ρ0) ∇W_ij|, ≈ 0 in the bulk, O(1) at a free surface
     virial : Σ_j r_ij·F_ij of the pair force [J, or J/m in 2D]
     """
@@ -33,7 +34,7 @@ class ParticleFields:
         self.x = ti.field(vec, self.n)
         self.v = ti.field(vec, self.n)
         self.a = ti.field(vec, self.n)
-        self.v_wall = ti.field(vec, self.n)
+        self.v_seen = ti.field(vec, self.n)
         self.kind = ti.field(ti.i32, self.n)
         self.pid = ti.field(ti.i32, self.n)
         for name in ("mass", "rho", "p", "p_rho2", "nu", "surface", "virial"):

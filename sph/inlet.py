@@ -96,7 +96,7 @@ class PressureInlet:
         fixed walls) gets its axial component flipped to +v̄_x."""
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.WALL and self.f.x[i][0] < 0.0:
-                self.f.v_wall[i][0] = -self.f.v_wall[i][0]
+                self.f.v_seen[i][0] = -self.f.v_seen[i][0]
 
     @ti.kernel
     def bulk_tension(self, B: float, rho0: float, threshold: float):

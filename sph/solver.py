@@ -159,7 +159,7 @@ class Solver:
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
-                                         nu=float, rho=float, m=float, kind=ti.i32,
+                                         nu=float, rho=float, m=float, inv_m=float, kind=ti.i32,
                                          n=self.vec, curv=float, moment=float)  # n, curv, moment: CSF
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
@@ -201,28 +201,23 @@ class Solver:
 
     @ti.func
     def _force_task(self, i, j, r, r2, acc: ti.template()):
-        kj = self.f.kind[j]
         mj = self.f.mass[j]
         rr = ti.sqrt(r2)
         gf = self.kernel.grad_factor(rr)
-        grad_w = gf * r
-        press = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
-        acc.a += press * r
-        acc.virial += acc.m * press * r2
-        vj = self.f.v[j] if kj == ParticleType.FLUID else self.f.v_wall[j]
-        acc.visc += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
-                                 acc.v - vj, self.eta2)
+        # the conservative pair forces, F_ij = m_i c r_ij: pressure, anti-clumping, pair potential
+        c = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
         if ti.static(self.has_pair):
-            eps = self.eps_table[acc.kind, kj]
+            eps = self.eps_table[acc.kind, self.f.kind[j]]
             if eps != 0.0:
                 fw = self.kernel.value(rr) / self.w_ds
                 fw2 = fw * fw
-                art = -mj * self.r_art * fw2 * fw2 * gf
-                acc.a += art * r
-                acc.virial += acc.m * art * r2
-                fr = self.pair.force_factor(r2, eps)
-                acc.a += (fr / acc.m) * r
-                acc.virial += fr * r2
+                c -= mj * self.r_art * fw2 * fw2 * gf
+                c += self.pair.force_factor(r2, eps) * acc.inv_m
+        acc.a += c * r
+        acc.virial += acc.m * c * r2
+        grad_w = gf * r
+        acc.visc += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
+                                 acc.v - self.f.v_seen[j], self.eta2)
         if ti.static(self.has_csf):
             nj = self.csf.normal[j]
             if nj.norm_sqr() > 0.0:
@@ -237,7 +232,7 @@ class Solver:
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
-                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
+                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i], inv_m=1.0 / self.f.mass[i],
                             kind=self.f.kind[i], n=self.vec(0.0), curv=0.0, moment=0.0)
                 if ti.static(self.has_csf):
                     acc.n = self.csf.normal[i]

@@ -80,7 +80,7 @@ class PowerLaw:
     the upper bound caps the viscous time-step limit Δt ≤ h²/(36 ν_max)).
 
     Per-particle shear rate from the SPH velocity gradient (wall particles contribute with
-    their no-slip ghost velocity, sph.walls), scaled by the lattice correction
+    their no-slip ghost velocity, the ``v_seen`` of sph.walls), scaled by the lattice correction
     :func:`gradient_correction` so that a linear field is exact on the particle lattice:
 
         (∇v)_i = C Σ_j (m_j/ρ_j) (v_j − v_i) ⊗ ∇_i W_ij,   D = (∇v + ∇vᵀ)/2,   γ̇_i = sqrt(2 D:D).
@@ -111,8 +111,7 @@ class PowerLaw:
 
     @ti.func
     def _grad_task(self, i, j, r, r2, acc: ti.template()):
-        kj = self.f.kind[j]
-        vj = self.f.v[j] if kj == ParticleType.FLUID else self.f.v_wall[j]
+        vj = self.f.v_seen[j]
         gf = self.kernel.grad_factor(ti.sqrt(r2))
         acc += (self.f.mass[j] / self.f.rho[j]) * (vj - self.f.v[i]).outer_product(gf * r)
 

@@ -12,6 +12,10 @@ with r_wf = x_w − x_f and f running over fluid neighbours. The hydrostatic ter
 pressure exceed the fluid's by ρ g·r below a column, so a fluid at rest under gravity stays at
 rest and does not sink into the wall. Walls are fixed here (a_w = 0). A wall particle without
 fluid neighbours keeps p_w = 0, ρ_w = ρ0.
+
+The velocity the viscous terms take for a neighbour j, ṽ_j for a wall and v_j for fluid, is
+stored for every particle (``v_seen``: the fluid's own velocity copied here), so that the pair
+loops read one field without branching on the particle type.
 """
 
 import taichi as ti
@@ -61,5 +65,7 @@ class AdamiWalls:
                 self.f.p[i] = p
                 self.f.rho[i] = rho
                 self.f.p_rho2[i] = p / (rho * rho)
-                self.f.v_wall[i] = v_ghost
+                self.f.v_seen[i] = v_ghost
                 self.f.nu[i] = nu
+            else:
+                self.f.v_seen[i] = self.f.v[i]

@@ -191,6 +191,7 @@ def test_power_law_viscosity_on_a_shear_flow():
     s = Solver(p, cfg)
     s.grid.update()
     s.density_and_pressure()
+    s.walls.apply()  # the velocities the pair terms see (sph.walls)
     K, n = 0.1, 0.6
     model = PowerLaw(s.f, s.grid, s.kernel, K, n, 1.0, 1e4, ds)
     model.update()
