@@ -11,7 +11,9 @@ Time step (thesis Eq. 2.69 with |f|/m = |a|, η/ρ = ν, plus the acoustic CFL):
 
 C = 0.25 by default. Only fluid particles move. The drift wraps periodic axes and counts
 fluid particles that left the fluid region (a wall leak or a blow-up): the solver stops with a
-clear message when that happens.
+clear message when that happens. It also measures the largest displacement since the positions
+``x_ref`` of the last neighbour-list build, which tells the solver when the lists are stale
+(sph.neighbours), without a pass of its own.
 """
 
 import math
@@ -27,9 +29,10 @@ class VelocityVerlet:
 
     region_lower, region_upper : the box the fluid must stay in [m] (ignored on periodic axes)
     lower, upper, periodic : the periodic box (wrapping)
+    x_ref : positions [m] the drift measures the displacement from (the neighbour grid's)
     """
 
-    def __init__(self, fields, region_lower, region_upper, lower, upper, periodic):
+    def __init__(self, fields, region_lower, region_upper, lower, upper, periodic, x_ref):
         self.f = fields
         self.dim = fields.dim
         self.region_lower = ti.Vector([float(v) for v in region_lower])
@@ -37,39 +40,51 @@ class VelocityVerlet:
         self.lower = tuple(float(v) for v in lower)
         self.length = tuple(float(u) - float(l) for l, u in zip(lower, upper))
         self.periodic = tuple(bool(p) for p in periodic)
-        # 0: max |v|², 1: max |a|², 2: max ν, 3: escaped count, 4: pid of one escaped particle,
-        # 5: count of non-finite velocities
-        self.status = ti.field(float, 6)
+        self.x_ref = x_ref
+        # 0: max |v|², 1: max |a|², 2: max ν (kick); 3: escaped count, 4: pid of one escaped
+        # particle (drift); 5: count of non-finite velocities (kick); 6: max |x − x_ref|² (drift)
+        self.status = ti.field(float, 7)
         self.block = 1024
         self.n_blocks = (self.f.n + self.block - 1) // self.block
 
     @ti.kernel
     def kick_drift(self, dt: float):
+        """First half kick and drift, with the escape count and the largest squared
+        displacement from ``x_ref`` (reduced per block, as in :meth:`kick`)."""
         self.status[3] = 0.0
         self.status[4] = -1.0
-        for i in range(self.f.n):
-            if self.f.kind[i] == ParticleType.FLUID:
-                v = self.f.v[i] + 0.5 * dt * self.f.a[i]
-                x = self.f.x[i] + dt * v
-                outside = False
-                for a in ti.static(range(self.dim)):
-                    if ti.static(self.periodic[a]):
-                        x[a] = self.lower[a] + (x[a] - self.lower[a]) % self.length[a]
-                    elif x[a] < self.region_lower[a] or x[a] > self.region_upper[a] or x[a] != x[a]:
-                        outside = True
-                if outside:
-                    ti.atomic_add(self.status[3], 1.0)
-                    ti.atomic_max(self.status[4], ti.cast(self.f.pid[i], float))
-                self.f.v[i] = v
-                self.f.x[i] = x
+        self.status[6] = 0.0
+        for b in range(self.n_blocks):
+            moved2_max = 0.0
+            for i in range(b * self.block, ti.min((b + 1) * self.block, self.f.n)):
+                if self.f.kind[i] == ParticleType.FLUID:
+                    v = self.f.v[i] + 0.5 * dt * self.f.a[i]
+                    x = self.f.x[i] + dt * v
+                    outside = False
+                    for a in ti.static(range(self.dim)):
+                        if ti.static(self.periodic[a]):
+                            x[a] = self.lower[a] + (x[a] - self.lower[a]) % self.length[a]
+                        elif x[a] < self.region_lower[a] or x[a] > self.region_upper[a] or x[a] != x[a]:
+                            outside = True
+                    if outside:
+                        ti.atomic_add(self.status[3], 1.0)
+                        ti.atomic_max(self.status[4], ti.cast(self.f.pid[i], float))
+                    self.f.v[i] = v
+                    self.f.x[i] = x
+                    d = x - self.x_ref[i]
+                    moved2_max = ti.max(moved2_max, d.dot(d))
+            ti.atomic_max(self.status[6], moved2_max)
+
+    def moved2(self) -> float:
+        """max |x − x_ref|² over the fluid after the last :meth:`kick_drift` (0 before)."""
+        return float(self.status[6])
 
     @ti.kernel
     def kick(self, dt: float):
         """Second half kick, with the maxima Δt needs (reduced per block of particles, then
         across blocks, to keep atomics off the per-particle path)."""
-        for k in range(6):
-            if k != 3 and k != 4:
-                self.status[k] = 0.0
+        for k in ti.static((0, 1, 2, 5)):
+            self.status[k] = 0.0
         for b in range(self.n_blocks):
             v2_max = 0.0
             a2_max = 0.0

@@ -13,7 +13,8 @@ the scanned block is 2.5 radii wide instead of 3; 1.7× fewer candidates in 3D).
 the particles within support + skin of each particle in a fixed-width list (a Verlet list);
 density, wall and force loops visit the list and skip the pairs beyond the support. Sort, reorder
 and scan are redone only when some particle has moved more than skin/2 since the last build —
-every ~5–10 steps in the shipped scenes — which halves the cost of a step.
+every ~5–10 steps in the shipped scenes — which halves the cost of a step. The displacement from
+the build positions ``x_build`` is measured by the drift (sph.integrator).
 
 Counting is parallel (atomic), the prefix sum and the placement are serial so the order — and
 hence every floating-point sum — is deterministic. Particles outside the grid box are clamped
@@ -82,9 +83,6 @@ class CellGrid:
         self.neighbours = ti.field(ti.i32, (self.n, self.max_neighbours))
         self.overflow = ti.field(ti.i32, ())
         self.x_build = ti.Vector.field(self.dim, float, self.n)
-        self.moved2 = ti.field(float, ())
-        self.block = 1024
-        self.n_blocks = (self.n + self.block - 1) // self.block
         self.n_rows = (2 * self.reach + 1) ** (self.dim - 1)
 
     # ------------------------------------------------------------------ sorting
@@ -191,24 +189,11 @@ class CellGrid:
         for i in range(self.n):
             self.x_build[i] = self.fields.x[i]
 
-    @ti.kernel
-    def _max_moved2(self):
-        self.moved2[None] = 0.0
-        for b in range(self.n_blocks):
-            worst = 0.0
-            for i in range(b * self.block, ti.min((b + 1) * self.block, self.n)):
-                d = self.fields.x[i] - self.x_build[i]
-                worst = ti.max(worst, d.dot(d))
-            ti.atomic_max(self.moved2[None], worst)
-
-    def stale(self) -> bool:
-        """Whether a particle moved more than skin/2 since the last build (or none yet)."""
-        if not self._fresh:
-            return True
-        if self.half_skin2 == 0.0:
-            return True
-        self._max_moved2()
-        return not self.moved2[None] < self.half_skin2
+    def stale(self, moved2: float) -> bool:
+        """Whether the lists need a rebuild: none built yet, no skin, or a particle moved more
+        than skin/2 since the build (``moved2``: the largest squared displacement from
+        ``x_build``)."""
+        return not self._fresh or self.half_skin2 == 0.0 or not moved2 < self.half_skin2
 
     def update(self) -> None:
         """Sort by cell, reorder the particle fields, and rebuild the neighbour lists."""

@@ -159,13 +159,14 @@ class Solver:
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
-                                         nu=float, rho=float, m=float, inv_m=float, kind=ti.i32,
+                                         nu=float, rho=float, m=float, kind=ti.i32,
                                          n=self.vec, curv=float, moment=float)  # n, curv, moment: CSF
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
                                 config.mu / config.rho0)
         self.integrator = VelocityVerlet(self.f, config.region_lower, config.region_upper,
-                                         config.lower, config.upper, config.periodic)
+                                         config.lower, config.upper, config.periodic,
+                                         self.grid.x_build)
         self.pressure_hooks = []  # callables run after the EOS, before the wall BC (fluid pressure)
         self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
         self.post_force_hooks = []  # callables run after the forces (scene body forces on a region)
@@ -212,7 +213,7 @@ class Solver:
                 fw = self.kernel.value(rr) / self.w_ds
                 fw2 = fw * fw
                 c -= mj * self.r_art * fw2 * fw2 * gf
-                c += self.pair.force_factor(r2, eps) * acc.inv_m
+                c += self.pair.force_factor(r2, eps) / acc.m
         acc.a += c * r
         acc.virial += acc.m * c * r2
         grad_w = gf * r
@@ -232,7 +233,7 @@ class Solver:
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
-                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i], inv_m=1.0 / self.f.mass[i],
+                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
                             kind=self.f.kind[i], n=self.vec(0.0), curv=0.0, moment=0.0)
                 if ti.static(self.has_csf):
                     acc.n = self.csf.normal[i]
@@ -249,7 +250,7 @@ class Solver:
     def _evaluate(self) -> None:
         """Everything between the drift and the final kick: the new accelerations."""
         try:
-            if self.grid.stale():
+            if self.grid.stale(self.integrator.moved2()):
                 self.grid.update()
         except OverflowError as exc:
             raise SolverError(f"at t = {self.t:.6g} s (step {self.steps}): {exc}") from None
