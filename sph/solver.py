@@ -209,11 +209,11 @@ class Solver:
         c = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
         if ti.static(self.has_pair):
             eps = self.eps_table[acc.kind, self.f.kind[j]]
-            if eps != 0.0:
-                fw = self.kernel.value(rr) / self.w_ds
-                fw2 = fw * fw
-                c -= mj * self.r_art * fw2 * fw2 * gf
-                c += self.pair.force_factor(r2, eps) / acc.m
+            art = ti.select(eps != 0.0, self.r_art, 0.0)  # branch-free: where ε = 0, both terms are 0
+            fw = self.kernel.value(rr) / self.w_ds
+            fw2 = fw * fw
+            c -= mj * art * fw2 * fw2 * gf
+            c += self.pair.force_factor(r2, eps) / acc.m
         acc.a += c * r
         acc.virial += acc.m * c * r2
         grad_w = gf * r
