@@ -48,6 +48,16 @@ class ParticleFields:
         self.kind.from_numpy(particles.kind.astype(np.int32))
         self.pid.from_numpy(np.arange(self.n, dtype=np.int32))
         self.mass.from_numpy(particles.mass.astype(real))
+        masses = np.unique(particles.mass.astype(real))
+        #: the mass of every particle if all have the same (every shipped scene), else None
+        self.uniform_mass = float(masses[0]) if len(masses) == 1 else None
+        self._uniform = self.uniform_mass is not None
+
+    @ti.func
+    def mass_of(self, i):
+        """m_i; a compile-time constant when the masses are uniform, which spares the pair
+        loops a load per neighbour."""
+        return self.uniform_mass if ti.static(self._uniform) else self.mass[i]
 
     @ti.kernel
     def _gather(self, order: ti.template()):

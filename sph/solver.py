@@ -178,7 +178,7 @@ class Solver:
     @ti.func
     def _density_task(self, i, j, r, r2, acc: ti.template()):
         rr = ti.sqrt(r2)
-        mj = self.f.mass[j]
+        mj = self.f.mass_of(j)
         acc.rho += mj * self.kernel.value(rr)
         acc.grad += mj * self.kernel.grad_factor(rr) * r
 
@@ -188,7 +188,7 @@ class Solver:
         indicator s_i = h |Σ_j (m_j/ρ0) ∇W_ij| (≈ 0 in the bulk, O(1) at a free surface)."""
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
-                acc = self.density_acc(rho=self.f.mass[i] * self.kernel.self_value, grad=self.vec(0.0))
+                acc = self.density_acc(rho=self.f.mass_of(i) * self.kernel.self_value, grad=self.vec(0.0))
                 self.grid.for_each_neighbour(i, self._density_task, acc)
                 rho = acc.rho
                 p = self.eos.pressure(rho)
@@ -202,7 +202,7 @@ class Solver:
 
     @ti.func
     def _force_task(self, i, j, r, r2, acc: ti.template()):
-        mj = self.f.mass[j]
+        mj = self.f.mass_of(j)
         rr = ti.sqrt(r2)
         gf = self.kernel.grad_factor(rr)
         # the conservative pair forces, F_ij = m_i c r_ij: pressure, anti-clumping, pair potential
@@ -233,7 +233,7 @@ class Solver:
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
-                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
+                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass_of(i),
                             kind=self.f.kind[i], n=self.vec(0.0), curv=0.0, moment=0.0)
                 if ti.static(self.has_csf):
                     acc.n = self.csf.normal[i]

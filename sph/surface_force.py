@@ -129,7 +129,7 @@ class SurfaceForce:
 
     @ti.func
     def _smooth_task(self, i, j, r, r2, acc: ti.template()):
-        acc += (self.f.mass[j] / self.f.rho[j]) * self.kernel.value(ti.sqrt(r2)) * self.raw[j]
+        acc += (self.f.mass_of(j) / self.f.rho[j]) * self.kernel.value(ti.sqrt(r2)) * self.raw[j]
 
     @ti.kernel
     def smooth_normals(self):
@@ -137,7 +137,7 @@ class SurfaceForce:
         for i in range(self.f.n):
             n = ti.Vector([0.0] * self.dim)
             if self.raw[i].norm_sqr() > 0.0:
-                n = self.raw[i] * self.f.mass[i] * self.kernel.self_value / self.f.rho[i]
+                n = self.raw[i] * self.f.mass_of(i) * self.kernel.self_value / self.f.rho[i]
                 self.grid.for_each_neighbour(i, self._smooth_task, n)
                 n = n.normalized()
             self.normal[i] = n

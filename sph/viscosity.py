@@ -113,7 +113,7 @@ class PowerLaw:
     def _grad_task(self, i, j, r, r2, acc: ti.template()):
         vj = self.f.v_seen[j]
         gf = self.kernel.grad_factor(ti.sqrt(r2))
-        acc += (self.f.mass[j] / self.f.rho[j]) * (vj - self.f.v[i]).outer_product(gf * r)
+        acc += (self.f.mass_of(j) / self.f.rho[j]) * (vj - self.f.v[i]).outer_product(gf * r)
 
     @ti.kernel
     def update(self):
