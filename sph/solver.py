@@ -136,10 +136,9 @@ class Solver:
         self.pair = WangPotential(config.sigma if config.sigma > 0 else config.spacing)
         if self.pair.rc > self.kernel.support * (1.0 + 1e-12):  # r_c = 2h up to rounding
             raise ValueError("pair-potential cutoff exceeds the kernel support")
-        self.eps_table = ti.field(float, (N_TYPES, N_TYPES))
         eps = np.zeros((N_TYPES, N_TYPES))
         eps[ParticleType.FLUID, ParticleType.FLUID] = config.epsilon
-        self.eps_table.from_numpy(eps.astype(ti.lang.util.to_numpy_type(self.eps_table.dtype)))
+        self.eps_fluid = tuple(float(e) for e in eps[ParticleType.FLUID])  # ε(fluid, type)
         self.has_pair = bool(config.epsilon != 0.0)
         self.has_csf = bool(config.surface_tension > 0.0)
         if self.has_pair and self.has_csf:
@@ -159,7 +158,7 @@ class Solver:
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
-                                         nu=float, rho=float, m=float, kind=ti.i32,
+                                         nu=float, rho=float, m=float,
                                          n=self.vec, curv=float, moment=float)  # n, curv, moment: CSF
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
@@ -201,6 +200,16 @@ class Solver:
                     self.csf.set_raw_normal(i, acc.grad, s)
 
     @ti.func
+    def _epsilon(self, kind_j):
+        """ε between a fluid particle and one of type ``kind_j``: the ε table's fluid row, as
+        compile-time constants."""
+        eps = 0.0
+        for t in ti.static(range(N_TYPES)):
+            if ti.static(self.eps_fluid[t] != 0.0):
+                eps = ti.select(kind_j == t, self.eps_fluid[t], eps)
+        return eps
+
+    @ti.func
     def _force_task(self, i, j, r, r2, acc: ti.template()):
         mj = self.f.mass_of(j)
         rr = ti.sqrt(r2)
@@ -208,7 +217,7 @@ class Solver:
         # the conservative pair forces, F_ij = m_i c r_ij: pressure, anti-clumping, pair potential
         c = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
         if ti.static(self.has_pair):
-            eps = self.eps_table[acc.kind, self.f.kind[j]]
+            eps = self._epsilon(self.f.kind[j])
             art = ti.select(eps != 0.0, self.r_art, 0.0)  # branch-free: where ε = 0, both terms are 0
             fw = self.kernel.value(rr) / self.w_ds
             fw2 = fw * fw
@@ -234,7 +243,7 @@ class Solver:
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
                             nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass_of(i),
-                            kind=self.f.kind[i], n=self.vec(0.0), curv=0.0, moment=0.0)
+                            n=self.vec(0.0), curv=0.0, moment=0.0)
                 if ti.static(self.has_csf):
                     acc.n = self.csf.normal[i]
                 self.grid.for_each_neighbour(i, self._force_task, acc)
