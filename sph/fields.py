@@ -52,6 +52,8 @@ class ParticleFields:
         #: the mass of every particle if all have the same (every shipped scene), else None
         self.uniform_mass = float(masses[0]) if len(masses) == 1 else None
         self._uniform = self.uniform_mass is not None
+        #: the particle types present (a scene without walls has only fluid)
+        self.types = tuple(int(t) for t in np.unique(particles.kind))
 
     @ti.func
     def mass_of(self, i):

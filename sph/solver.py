@@ -202,11 +202,14 @@ class Solver:
     @ti.func
     def _epsilon(self, kind_j):
         """ε between a fluid particle and one of type ``kind_j``: the ε table's fluid row, as
-        compile-time constants."""
+        compile-time constants over the types present (one constant if there is one type)."""
         eps = 0.0
-        for t in ti.static(range(N_TYPES)):
-            if ti.static(self.eps_fluid[t] != 0.0):
-                eps = ti.select(kind_j == t, self.eps_fluid[t], eps)
+        if ti.static(len(self.f.types) == 1):
+            eps = self.eps_fluid[self.f.types[0]]
+        else:
+            for t in ti.static(self.f.types):
+                if ti.static(self.eps_fluid[t] != 0.0):
+                    eps = ti.select(kind_j == t, self.eps_fluid[t], eps)
         return eps
 
     @ti.func

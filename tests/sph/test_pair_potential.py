@@ -46,3 +46,33 @@ def test_taichi_force_factor_matches_numpy(ti_cpu):
 def test_cohesive_pressure_of_the_lattice(dim, value):
     # at h = 1.8 ds the pair force reaches 2h = 3.6 ds, σ = 1.44 ds
     assert pp.cohesive_pressure(1.0, 1.44, 1.0, dim) == pytest.approx(value, rel=1e-3)
+
+
+@pytest.mark.parametrize("with_walls", [False, True])
+def test_solver_pairs_fluid_with_fluid_only(ti_cpu, with_walls):
+    """The solver's ε of a (fluid, type) pair: ε for fluid, 0 for walls, with or without walls
+    in the scene (one type: a constant; several: a select on the neighbour's type)."""
+    ti = ti_cpu
+    from sph.particles import ParticleSet, ParticleType, lattice, make_particles
+    from sph.solver import Solver, SolverConfig
+
+    ds = 1e-5
+    parts = [make_particles(lattice((0, 0), (4 * ds, 4 * ds), ds), ParticleType.FLUID, 1e-7)]
+    if with_walls:
+        parts.append(make_particles(lattice((0, -2 * ds), (4 * ds, 0), ds), ParticleType.WALL, 1e-7))
+    box = (-ds, -3 * ds), (5 * ds, 5 * ds)
+    cfg = SolverConfig(dim=2, spacing=ds, rho0=1000.0, mu=1e-3, c0=1.0, gravity=(0.0, 0.0),
+                       lower=box[0], upper=box[1], periodic=(False, False), region_lower=box[0],
+                       region_upper=box[1], epsilon=2e-9, sigma=1.8 * ds * 2 / 2.5)
+    s = Solver(ParticleSet.concatenate(*parts), cfg)
+    out = ti.field(float, 2)
+
+    @ti.kernel
+    def evaluate():
+        for k in range(2):
+            out[k] = s._epsilon(k)
+
+    evaluate()
+    assert out[0] == 2e-9
+    if with_walls:  # (without, no neighbour is a wall and the type is not looked at)
+        assert out[1] == 0.0
