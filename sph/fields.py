@@ -21,7 +21,8 @@ class ParticleFields:
     kind, pid, mass : :class:`~sph.particles.ParticleType`, original index, mass [kg or kg/m]
     rho, p, p_rho2 : density [kg/m³], pressure [Pa], p/ρ² [m⁵/(kg s²)]
     nu : kinematic viscosity [m²/s], per particle (set by the viscosity model each step)
-    v_wall : for wall particles, the ghost velocity of the no-slip condition [m/s]
+    v_seen : the velocity a particle shows its neighbours' viscous terms: its own for fluid,
+        the ghost velocity of the no-slip condition for walls [m/s] (set by sph.walls each step)
     surface : h |Σ_j (m_j/ρ0) ∇W_ij|, ≈ 0 in the bulk, O(1) at a free surface
     virial : Σ_j r_ij·F_ij of the pair force [J, or J/m in 2D]
     """
@@ -33,7 +34,7 @@ class ParticleFields:
         self.x = ti.field(vec, self.n)
         self.v = ti.field(vec, self.n)
         self.a = ti.field(vec, self.n)
-        self.v_wall = ti.field(vec, self.n)
+        self.v_seen = ti.field(vec, self.n)
         self.kind = ti.field(ti.i32, self.n)
         self.pid = ti.field(ti.i32, self.n)
         for name in ("mass", "rho", "p", "p_rho2", "nu", "surface", "virial"):
@@ -47,6 +48,18 @@ class ParticleFields:
         self.kind.from_numpy(particles.kind.astype(np.int32))
         self.pid.from_numpy(np.arange(self.n, dtype=np.int32))
         self.mass.from_numpy(particles.mass.astype(real))
+        masses = np.unique(particles.mass.astype(real))
+        #: the mass of every particle if all have the same (every shipped scene), else None
+        self.uniform_mass = float(masses[0]) if len(masses) == 1 else None
+        self._uniform = self.uniform_mass is not None
+        #: the particle types present (a scene without walls has only fluid)
+        self.types = tuple(int(t) for t in np.unique(particles.kind))
+
+    @ti.func
+    def mass_of(self, i):
+        """m_i; a compile-time constant when the masses are uniform, which spares the pair
+        loops a load per neighbour."""
+        return self.uniform_mass if ti.static(self._uniform) else self.mass[i]
 
     @ti.kernel
     def _gather(self, order: ti.template()):

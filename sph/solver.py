@@ -139,10 +139,9 @@ class Solver:
         self.pair = WangPotential(config.sigma if config.sigma > 0 else config.spacing)
         if self.pair.rc > self.kernel.support * (1.0 + 1e-12):  # r_c = 2h up to rounding
             raise ValueError("pair-potential cutoff exceeds the kernel support")
-        self.eps_table = ti.field(float, (N_TYPES, N_TYPES))
         eps = np.zeros((N_TYPES, N_TYPES))
         eps[ParticleType.FLUID, ParticleType.FLUID] = config.epsilon
-        self.eps_table.from_numpy(eps.astype(ti.lang.util.to_numpy_type(self.eps_table.dtype)))
+        self.eps_fluid = tuple(float(e) for e in eps[ParticleType.FLUID])  # ε(fluid, type)
         self.has_pair = bool(config.epsilon != 0.0)
         self.has_csf = bool(config.surface_tension > 0.0)
         if self.has_pair and self.has_csf:
@@ -163,13 +162,14 @@ class Solver:
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
-                                         nu=float, rho=float, m=float, kind=ti.i32,
+                                         nu=float, rho=float, m=float,
                                          n=self.vec, curv=float, moment=float)  # n, curv, moment: CSF
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
                                 config.mu / config.rho0)
         self.integrator = VelocityVerlet(self.f, config.region_lower, config.region_upper,
-                                         config.lower, config.upper, config.periodic)
+                                         config.lower, config.upper, config.periodic,
+                                         self.grid.x_build)
         self.pressure_hooks = []  # callables run after the EOS, before the wall BC (fluid pressure)
         self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
         self.post_force_hooks = []  # callables run after the forces (scene body forces on a region)
@@ -181,7 +181,7 @@ class Solver:
     @ti.func
     def _density_task(self, i, j, r, r2, acc: ti.template()):
         rr = ti.sqrt(r2)
-        mj = self.f.mass[j]
+        mj = self.f.mass_of(j)
         acc.rho += mj * self.kernel.value(rr)
         acc.grad += mj * self.kernel.grad_factor(rr) * r
 
@@ -191,7 +191,7 @@ class Solver:
         indicator s_i = h |Σ_j (m_j/ρ0) ∇W_ij| (≈ 0 in the bulk, O(1) at a free surface)."""
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
-                acc = self.density_acc(rho=self.f.mass[i] * self.kernel.self_value, grad=self.vec(0.0))
+                acc = self.density_acc(rho=self.f.mass_of(i) * self.kernel.self_value, grad=self.vec(0.0))
                 self.grid.for_each_neighbour(i, self._density_task, acc)
                 rho = acc.rho
                 p = self.eos.pressure(rho)
@@ -204,29 +204,37 @@ class Solver:
                     self.csf.set_raw_normal(i, acc.grad, s)
 
     @ti.func
+    def _epsilon(self, kind_j):
+        """ε between a fluid particle and one of type ``kind_j``: the ε table's fluid row, as
+        compile-time constants over the types present (one constant if there is one type)."""
+        eps = 0.0
+        if ti.static(len(self.f.types) == 1):
+            eps = self.eps_fluid[self.f.types[0]]
+        else:
+            for t in ti.static(self.f.types):
+                if ti.static(self.eps_fluid[t] != 0.0):
+                    eps = ti.select(kind_j == t, self.eps_fluid[t], eps)
+        return eps
+
+    @ti.func
     def _force_task(self, i, j, r, r2, acc: ti.template()):
-        kj = self.f.kind[j]
-        mj = self.f.mass[j]
+        mj = self.f.mass_of(j)
         rr = ti.sqrt(r2)
         gf = self.kernel.grad_factor(rr)
-        grad_w = gf * r
-        press = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
-        acc.a += press * r
-        acc.virial += acc.m * press * r2
-        vj = self.f.v[j] if kj == ParticleType.FLUID else self.f.v_wall[j]
-        acc.visc += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
-                                 acc.v - vj, self.eta2)
+        # the conservative pair forces, F_ij = m_i c r_ij: pressure, anti-clumping, pair potential
+        c = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
         if ti.static(self.has_pair):
-            eps = self.eps_table[acc.kind, kj]
-            if eps != 0.0:
-                fw = self.kernel.value(rr) / self.w_ds
-                fw2 = fw * fw
-                art = -mj * self.r_art * fw2 * fw2 * gf
-                acc.a += art * r
-                acc.virial += acc.m * art * r2
-                fr = self.pair.force_factor(r2, eps)
-                acc.a += (fr / acc.m) * r
-                acc.virial += fr * r2
+            eps = self._epsilon(self.f.kind[j])
+            art = ti.select(eps != 0.0, self.r_art, 0.0)  # branch-free: where ε = 0, both terms are 0
+            fw = self.kernel.value(rr) / self.w_ds
+            fw2 = fw * fw
+            c -= mj * art * fw2 * fw2 * gf
+            c += self.pair.force_factor(r2, eps) / acc.m
+        acc.a += c * r
+        acc.virial += acc.m * c * r2
+        grad_w = gf * r
+        acc.visc += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
+                                 acc.v - self.f.v_seen[j], self.eta2)
         if ti.static(self.has_csf):
             nj = self.csf.normal[j]
             if nj.norm_sqr() > 0.0:
@@ -241,8 +249,8 @@ class Solver:
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
-                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass[i],
-                            kind=self.f.kind[i], n=self.vec(0.0), curv=0.0, moment=0.0)
+                            nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass_of(i),
+                            n=self.vec(0.0), curv=0.0, moment=0.0)
                 if ti.static(self.has_csf):
                     acc.n = self.csf.normal[i]
                 self.grid.for_each_neighbour(i, self._force_task, acc)
@@ -258,7 +266,7 @@ class Solver:
     def _evaluate(self) -> None:
         """Everything between the drift and the final kick: the new accelerations."""
         try:
-            if self.grid.stale():
+            if self.grid.stale(self.integrator.moved2()):
                 self.grid.update()
         except OverflowError as exc:
             raise SolverError(f"at t = {self.t:.6g} s (step {self.steps}): {exc}") from None
