@@ -109,7 +109,7 @@ class ChannelSimulation:
             dim=case.dimension, spacing=case.spacing, rho0=case.fluid.density, mu=mu_ref, c0=c0,
             gravity=(0.0,) * case.dimension, lower=domain.lower, upper=domain.upper,
             periodic=domain.periodic, region_lower=domain.region_lower, region_upper=domain.region_upper,
-            surface_tension=gamma, csf_calibration=csf_constants, csf_free_body=False,
+            surface_tension=gamma, csf_calibration=csf_constants,
             free_surface=True, h_ratio=case.solver.h_ratio, cfl=case.solver.cfl)
         self.solver = Solver(self.particles, self.config)
         scene.attach(self.solver)

@@ -78,8 +78,6 @@ class SolverConfig:
     sigma : pair-potential zero crossing σ [m] (see sph.pair_potential for the choice)
     surface_tension : γ [N/m] of the continuum surface force (sph.surface_force); 0: off
     csf_calibration : its (K, ℓ/ds) from sph.calibration.csf_constants
-    csf_free_body : remove the CSF's net force each step (a free drop, whose surface force
-        no reaction balances); False where walls take the reaction (the channel's meniscus)
     gravity : body force per unit mass [m/s²], d components
     free_surface : clamp the EOS at p ≥ 0 (see sph.eos)
     lower, upper, periodic : the box of the neighbour grid, and which axes wrap
@@ -102,7 +100,6 @@ class SolverConfig:
     sigma: float = 0.0
     surface_tension: float = 0.0
     csf_calibration: tuple = (1.0, 0.0)
-    csf_free_body: bool = True
     free_surface: bool = False
     h_ratio: float = 1.8
     cfl: float = 0.25
@@ -149,8 +146,7 @@ class Solver:
         self.csf, self.dt_capillary = None, math.inf
         if self.has_csf:
             self.csf = SurfaceForce(self.f, self.grid, self.kernel, config.surface_tension,
-                                    config.spacing, config.rho0, config.csf_calibration,
-                                    free_body=config.csf_free_body)
+                                    config.spacing, config.rho0, config.csf_calibration)
             self.dt_capillary = capillary_time_step(config.rho0, config.h, config.surface_tension)
         # anti-clumping term: R = |P_coh|/ρ0², f = W(r)/W(ds)
         self.w_ds = float(wendland(config.spacing, config.h, config.dim))
@@ -280,7 +276,7 @@ class Solver:
         for hook in self.hooks:
             hook(self)
         self.forces()
-        if self.has_csf and self.csf.free_body:
+        if self.has_csf:
             self.csf.remove_net_force()
         for hook in self.post_force_hooks:
             hook(self)

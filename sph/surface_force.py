@@ -29,8 +29,8 @@ squares threw particles off.) Only particles with a normal feel the force; |κ| 
 Momentum. The force is not a sum of pair forces, and the noise of κ from particle to particle
 leaves a net force that no reaction balances: a relaxed 2D drop (R/ds = 9) then sails off at
 0.4 m/s. The net force of each step is subtracted, shared by mass among the particles the force
-acts on, so that the surface force alone cannot move the fluid's centre of mass. Not so where
-walls take the reaction (``free_body=False``: the channel's meniscus, sph.scenes.channel).
+acts on, so that the surface force alone cannot move the fluid's centre of mass. The same holds
+the channel's meniscus, which is to carry no pressure of its own (sph.scenes.channel).
 
 The normals are smoothed once before the curvature, n̂_i ∝ Σ_j V_j W_ij n̂_j over the particles
 with a normal: on the staircase surface of a lattice circle (R/ds = 15) the raw normals are
@@ -107,7 +107,7 @@ class SurfaceForce:
     every step before the forces."""
 
     def __init__(self, fields, grid, kernel, surface_tension: float, spacing: float, rho0: float,
-                 calibration: tuple = (1.0, 0.0), free_body: bool = True):
+                 calibration: tuple = (1.0, 0.0)):
         self.f = fields
         self.grid = grid
         self.kernel = kernel
@@ -118,7 +118,6 @@ class SurfaceForce:
         self.h = float(kernel.h)
         self.rho0 = float(rho0)
         self.dim = fields.dim
-        self.free_body = bool(free_body)
         self.raw = ti.Vector.field(self.dim, float, fields.n)
         self.normal = ti.Vector.field(self.dim, float, fields.n)
         self.net = ti.Vector.field(self.dim, float, ())  # Σ m a of the force this step
@@ -164,7 +163,7 @@ class SurfaceForce:
 
     @ti.func
     def add_to_net(self, mass, a):
-        if ti.static(self.free_body) and a.norm_sqr() > 0.0:
+        if a.norm_sqr() > 0.0:
             self.net[None] += mass * a
             self.carriers[None] += mass
 

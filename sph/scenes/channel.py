@@ -26,12 +26,15 @@ the leading edge misreads the flow (R² 0.93–0.94 and η 13–15 % low against
   300 Pa, ds = 15 µm, 4 mm): the CSF's particle-scale noise is not damped below Oh ≈ 0.07
   (at ds = 30 µm fronts broke up within 3000 steps at Oh = 0.041, γ = 20 mN/m); and the contact
   line drags, bulging the meniscus forward into a back pressure that grows with γ_p: the
-  column runs 1.3 %, 4.7 % and 14 % behind the lumped curve at γ_p = 6.7, 13.6 and 26.7 mN/m
-  (η from the leading edge +0.9 %, +5.1 %, +17 %). The shape needs only a small capillary
-  number μU/γ_p (recorded in the run file);
-* the interface meets the walls at 90° (sph.wetting), so the meniscus carries no capillary
-  pressure, and the whole p_c = 2γ cos θ (1/b + 1/w) stays in the inlet's drive, as without
-  the surface force;
+  column ran 1.3 %, 4.7 % and 14 % behind the lumped curve at γ_p = 6.7, 13.6 and 26.7 mN/m
+  (η from the leading edge +0.9 %, +5.1 %, +17 %) before the net-force removal below, and
+  3.6 % (η +3.0 %) at 13.2 mN/m with it. The shape needs only a small capillary number
+  μU/γ_p (recorded in the run file);
+* the interface meets the walls at 90° (sph.wetting) and the step's net surface force is
+  removed, as for a drop (sph.surface_force), so the meniscus carries no pressure of its own
+  and the whole p_c = 2γ cos θ (1/b + 1/w) stays in the inlet's drive, as without the surface
+  force. Without the removal the bulge's push is felt where the drive is small: the power-law
+  case (30 Pa) gave an edge R² of 0.90 and n = 0.71 for 0.6;
 * the surface particles' pressure has its kernel-truncation deficit taken out instead of being
   clamped at p ≥ 0 (sph.surface_pressure), so that the surface rows are held to the liquid.
 
