@@ -101,7 +101,7 @@ class ChannelSolver:
     sound_speed: float | None = None
     shear_rate_min: float | None = None
     shear_rate_max: float | None = None
-    surface_force: str = "csf"
+    surface_force: str = "none"
 
 
 @dataclass(frozen=True)
