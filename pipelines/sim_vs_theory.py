@@ -195,9 +195,6 @@ def figures(out, results):
     fig.savefig(out / "fig_x_t.png", dpi=130)
     plt.close(fig)
 
-    if not results:
-        print("no run finished:", *(f"{f['run']}: {f['error']}" for f in failures), sep="\n  ")
-        return 1
     table = pd.DataFrame([r["row"] for r in results])
     fig, ax = plt.subplots(figsize=(6, 4))
     for b, g in table[table["kind"] == "water"].groupby("height_um"):

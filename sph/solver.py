@@ -136,9 +136,9 @@ class Solver:
         self.pair = WangPotential(config.sigma if config.sigma > 0 else config.spacing)
         if self.pair.rc > self.kernel.support * (1.0 + 1e-12):  # r_c = 2h up to rounding
             raise ValueError("pair-potential cutoff exceeds the kernel support")
-        eps = np.zeros((N_TYPES, N_TYPES))
-        eps[ParticleType.FLUID, ParticleType.FLUID] = config.epsilon
-        self.eps_fluid = tuple(float(e) for e in eps[ParticleType.FLUID])  # ε(fluid, type)
+        # ε(fluid, type): fluid–fluid only (module docstring)
+        self.eps_fluid = tuple(float(config.epsilon) if t == ParticleType.FLUID else 0.0
+                               for t in range(N_TYPES))
         self.has_pair = bool(config.epsilon != 0.0)
         self.has_csf = bool(config.surface_tension > 0.0)
         if self.has_pair and self.has_csf:

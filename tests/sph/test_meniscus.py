@@ -1,6 +1,5 @@
 """The channel front's resolved meniscus: the deficit-corrected surface pressure, the walls'
 neutral wetting, the tension the particles carry, and what it does to the leading edge."""
-import math
 import tomllib
 from pathlib import Path
 

@@ -9,7 +9,6 @@ Measured: mean velocity 4.4 % and 2.2 % low; the flow index from the two, 0.61.
 """
 import math
 
-import numpy as np
 import pytest
 
 from sph.case import parse_case
