@@ -42,6 +42,7 @@ class WallGuard:
     @ti.kernel
     def apply(self):
         self.active[None] = 0.0
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 x = self.f.x[i]
@@ -97,6 +98,7 @@ class ContactLineSlip:
     @ti.kernel
     def _apply(self, x_min: float, x_max: float):
         self.active[None] = 0.0
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.WALL and self.f.x[i][0] >= x_min and self.f.x[i][0] <= x_max:
                 acc = self.acc_t(w=0.0, sw=0.0)

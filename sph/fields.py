@@ -11,6 +11,33 @@ from .particles import ParticleSet
 
 #: fields that travel with a particle when the set is reordered (the rest is recomputed)
 _CARRIED = ("x", "v", "a", "kind", "pid", "mass")
+#: up to this many particles the light loops run serially on a CPU (ParticleFields.serial)
+SERIAL_MAX = 150_000
+
+
+def serial_on_cpu(n: int) -> bool:
+    """Whether a light loop over ``n`` particles (a few loads and stores each, no neighbours)
+    should run serially: on the CPU backend, n ≤ SERIAL_MAX. Taichi hands every parallel loop
+    to its thread pool, which costs 75–120 µs per loop on the 2-core machine whatever the
+    loop's length, more than such a loop's whole work up to ~2e5 particles (a half kick and
+    drift: 3 000 particles 122 µs parallel against 19 serial, 10 000 106/26, 100 000 271/213,
+    300 000 506/592). Call after ``ti.init``; pair loops stay parallel."""
+    return ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64) and n <= SERIAL_MAX
+
+
+@ti.kernel
+def _copy_out(src: ti.template(), dst: ti.types.ndarray()):
+    ti.loop_config(serialize=True)
+    for k in range(src.shape[0]):
+        dst[k] = src[k]
+
+
+def read_small(field) -> np.ndarray:
+    """A short 1D scalar field as float64 numpy, in one serial launch: ``Field.to_numpy``
+    runs a parallel copy, 140 µs against 27 µs for a 6-slot status field on the CPU."""
+    out = np.empty(field.shape[0], dtype=np.float64)
+    _copy_out(field, out)
+    return out
 
 
 @ti.data_oriented
@@ -54,6 +81,8 @@ class ParticleFields:
         self._uniform = self.uniform_mass is not None
         #: the particle types present (a scene without walls has only fluid)
         self.types = tuple(int(t) for t in np.unique(particles.kind))
+        #: whether the light per-particle loops of every module run serially (serial_on_cpu)
+        self.serial = serial_on_cpu(self.n)
 
     @ti.func
     def mass_of(self, i):
@@ -63,6 +92,7 @@ class ParticleFields:
 
     @ti.kernel
     def _gather(self, order: ti.template()):
+        ti.loop_config(serialize=self.serial)
         for k in range(self.n):
             i = order[k]
             self._t_x[k] = self.x[i]
@@ -74,6 +104,7 @@ class ParticleFields:
 
     @ti.kernel
     def _scatter_back(self):
+        ti.loop_config(serialize=self.serial)
         for k in range(self.n):
             self.x[k] = self._t_x[k]
             self.v[k] = self._t_v[k]

@@ -12,6 +12,7 @@ import math
 
 import taichi as ti
 
+from .fields import read_small
 from .particles import ParticleType
 
 SLAB_SPACINGS = 2.0
@@ -32,8 +33,10 @@ class LeadingEdge:
 
     @ti.kernel
     def _compute(self):
+        ti.loop_config(serialize=self.f.serial)
         for k in range(self.n_slabs):
             self.count[k] = 0
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 x = self.f.x[i][0]
@@ -48,6 +51,7 @@ class LeadingEdge:
         for k in range(self.n_slabs):
             if self.count[k] == 0 and self.out[0] >= self.n_slabs * self.slab:
                 self.out[0] = k * self.slab
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 x = self.f.x[i][0]
@@ -68,6 +72,6 @@ class LeadingEdge:
         """(leading edge x [m], detached particle count); :attr:`contact_line` is then the
         leading edge of the wall row (fluid within one spacing of a wall plane)."""
         self._compute()
-        out = self.out.to_numpy()
+        out = read_small(self.out)
         self.contact_line = float(out[3]) + 0.5 * self.spacing
         return float(out[1]) + 0.5 * self.spacing, int(out[2])

@@ -34,6 +34,7 @@ import math
 
 import taichi as ti
 
+from .fields import read_small
 from .particles import ParticleType
 
 # measure slots: 0 Σm (buffer), 1 Σ m v_x (buffer), 2 min x (fluid), 3 Σ p (probe),
@@ -69,9 +70,11 @@ class PressureInlet:
 
     @ti.kernel
     def _measure(self):
+        ti.loop_config(serialize=self.f.serial)
         for k in range(_SLOTS):
             self.out[k] = 0.0
         self.out[2] = 1e300
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 x = self.f.x[i][0]
@@ -86,6 +89,7 @@ class PressureInlet:
 
     @ti.kernel
     def _push(self, a_in: float):
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID and self.f.x[i][0] < 0.0:
                 self.f.a[i][0] += a_in
@@ -94,6 +98,7 @@ class PressureInlet:
     def free_slip(self):
         """Free slip on the buffer walls: the Adami ghost velocity −v̄ (no slip, sph.walls,
         fixed walls) gets its axial component flipped to +v̄_x."""
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.WALL and self.f.x[i][0] < 0.0:
                 self.f.v_seen[i][0] = -self.f.v_seen[i][0]
@@ -103,6 +108,7 @@ class PressureInlet:
         """Unclamped Tait pressure (tension allowed) for bulk fluid particles, surface
         indicator below ``threshold``: the free-surface clamp p ≥ 0 (sph.eos) is for the
         kernel-truncation deficit at a surface, not for liquid that is being stretched."""
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID and self.f.surface[i] < threshold:
                 rho = self.f.rho[i]
@@ -113,7 +119,7 @@ class PressureInlet:
 
     def measure(self) -> None:
         self._measure()
-        out = self.out.to_numpy()
+        out = read_small(self.out)
         self.mass = float(out[0])
         self.u = float(out[1] / out[0]) if out[0] > 0 else 0.0
         self.x_back = float(out[2])

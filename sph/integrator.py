@@ -54,6 +54,7 @@ class VelocityVerlet:
         self.status[3] = 0.0
         self.status[4] = -1.0
         self.status[6] = 0.0
+        ti.loop_config(serialize=self.f.serial)
         for b in range(self.n_blocks):
             moved2_max = 0.0
             for i in range(b * self.block, ti.min((b + 1) * self.block, self.f.n)):
@@ -85,6 +86,7 @@ class VelocityVerlet:
         across blocks, to keep atomics off the per-particle path)."""
         for k in ti.static((0, 1, 2, 5)):
             self.status[k] = 0.0
+        ti.loop_config(serialize=self.f.serial)
         for b in range(self.n_blocks):
             v2_max = 0.0
             a2_max = 0.0

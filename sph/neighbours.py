@@ -103,8 +103,10 @@ class CellGrid:
 
     @ti.kernel
     def _count(self):
+        ti.loop_config(serialize=self.fields.serial)
         for c in range(self.n_cells):
             self.count[c] = 0
+        ti.loop_config(serialize=self.fields.serial)
         for i in range(self.n):
             c = self.linear(self.cell_coords(self.fields.x[i]))
             self.cell_of[i] = c
@@ -186,6 +188,7 @@ class CellGrid:
 
     @ti.kernel
     def _remember_positions(self):
+        ti.loop_config(serialize=self.fields.serial)
         for i in range(self.n):
             self.x_build[i] = self.fields.x[i]
 

@@ -48,7 +48,7 @@ import numpy as np
 import taichi as ti
 
 from .eos import TaitEOS
-from .fields import ParticleFields
+from .fields import ParticleFields, read_small
 from .integrator import VelocityVerlet
 from .kernels import WendlandC2, wendland
 from .neighbours import CellGrid
@@ -296,7 +296,7 @@ class Solver:
         """Accelerations and the first Δt at t = 0."""
         self._evaluate()
         self.integrator.kick(0.0)
-        status = self.integrator.status.to_numpy()
+        status = read_small(self.integrator.status)
         self._check(status)
         self.dt = self._time_step(status)
 
@@ -312,7 +312,7 @@ class Solver:
         self.integrator.kick(dt)
         self.t += dt
         self.steps += 1
-        status = self.integrator.status.to_numpy()
+        status = read_small(self.integrator.status)
         self._check(status)
         self.dt = self._time_step(status)
         return dt

@@ -171,6 +171,7 @@ class SurfaceForce:
     def remove_net_force(self):
         """Subtract the step's net force, shared by mass among the particles it acts on."""
         mean = self.net[None] / ti.max(self.carriers[None], 1e-300)
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.normal[i].norm_sqr() > 0.0:
                 self.f.a[i] -= mean

@@ -62,6 +62,7 @@ class DeficitPressure:
 
     @ti.kernel
     def apply(self):
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID and self.f.x[i][0] >= self.x_min:
                 rho = self.f.rho[i]

@@ -50,6 +50,7 @@ class Newtonian:
 
     @ti.kernel
     def update(self):
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 self.f.nu[i] = self.mu / self.f.rho[i]

@@ -52,6 +52,7 @@ class NeutralWetting:
 
     @ti.kernel
     def apply(self):
+        ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID and self.normal[i].norm_sqr() > 0.0:
                 x = self.f.x[i]
