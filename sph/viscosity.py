@@ -1,12 +1,19 @@
 """Viscosity: the per-particle viscosity model and the Lo–Shao/Morris laminar term.
 
 Laminar viscous acceleration (thesis Eq. 2.64 with η² = 0.01 h², PHYSICS.md; Lo & Shao 2002,
-Morris et al. 1997), with the pair viscosity ν_ij = (ν_i + ν_j)/2 so that a per-particle ν
-(shear-thinning fluids) drops in without changing the term:
+Morris et al. 1997), with the pair viscosity the harmonic mean ν_ij = 2 ν_i ν_j/(ν_i + ν_j)
+(Hu & Adams 2006) so that a per-particle ν (shear-thinning fluids) drops in without changing
+the term:
 
     (dv/dt)_i = Σ_j m_j 4 ν_ij (r_ij·∇_i W_ij) / ((ρ_i + ρ_j)(r_ij² + 0.01 h²)) v_ij.
 
-For uniform ν this is exactly the PHYSICS.md form. It is the Brookshaw/Morris Laplacian
+For uniform ν this is exactly the PHYSICS.md form. Where ν varies the harmonic mean keeps the
+viscous flux between two particles continuous, as in a finite-volume face: next to a wall, whose
+particles carry the Shepard mean of their fluid neighbours' ν (higher than the first fluid
+row's, sph.walls), the arithmetic mean overstated the wall stress. Steady power-law plane
+Poiseuille flow (n = 0.6, 300 µm gap, tests/sph/test_power_law_poiseuille.py), mean velocity
+against the exact one at γ̇_w ≈ 430 / 93 1/s: arithmetic −4.2 / −1.9 % (15 particles across),
+−1.9 / −0.4 % (30); harmonic −3.1 / −1.3 % and −1.6 / −0.15 %. It is the Brookshaw/Morris Laplacian
 estimate, the same in 2D and 3D.
 
 The model sets ν_i each step. :class:`Newtonian` gives ν_i = μ/ρ_i; a power law
@@ -60,7 +67,8 @@ class Newtonian:
 def laminar_term(m_j, nu_i, nu_j, rho_i, rho_j, r, r2, grad_w, v_ij, eta2):
     """One neighbour's viscous acceleration contribution [m/s²] (Lo & Shao / Morris), before
     the lattice correction (applied once per particle by the caller)."""
-    return m_j * 2.0 * (nu_i + nu_j) * r.dot(grad_w) / ((rho_i + rho_j) * (r2 + eta2)) * v_ij
+    nu_ij = 2.0 * nu_i * nu_j / ti.max(nu_i + nu_j, 1e-30)  # 0 for an inviscid pair
+    return m_j * 4.0 * nu_ij * r.dot(grad_w) / ((rho_i + rho_j) * (r2 + eta2)) * v_ij
 
 
 def gradient_correction(spacing: float, h: float, dim: int) -> float:

@@ -5,7 +5,7 @@ scene, sph.viscosity.PowerLaw) against the exact profile
 
 at the two ends of the shear-rate range of the shipped power-law channel case (γ̇_w ≈ 430 and
 93 1/s; K = 0.1 Pa·s^n, n = 0.6, d = 300 µm, 15 particles across, γ̇ clipped at 25 1/s).
-Measured: mean velocity 4.4 % and 2.2 % low; the flow index from the two, 0.61.
+Measured (harmonic-mean pair viscosity, sph.viscosity): mean velocity 3.1 % and 1.3 % low.
 """
 import math
 
@@ -41,8 +41,8 @@ def _mean_velocity(body_force: float) -> tuple[float, float]:
 def test_power_law_channel_flow_and_its_flow_index():
     forces = (25.2, 10.1)  # τ_w = ρ F H = 3.78 and 1.52 Pa
     (u_hi, exact_hi), (u_lo, exact_lo) = (_mean_velocity(f) for f in forces)
-    assert u_hi == pytest.approx(exact_hi, rel=0.06)
-    assert u_lo == pytest.approx(exact_lo, rel=0.04)
+    assert u_hi == pytest.approx(exact_hi, rel=0.05)
+    assert u_lo == pytest.approx(exact_lo, rel=0.03)
     # n from the two flows: τ_w ∝ F, the wall shear rate ∝ U
     n_apparent = math.log(forces[0] / forces[1]) / math.log(u_hi / u_lo)
     assert n_apparent == pytest.approx(N, abs=0.03)
