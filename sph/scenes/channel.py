@@ -21,15 +21,20 @@ the leading edge misreads the flow (R² 0.93–0.94 and η 13–15 % low against
 300 µm). Three choices make it hold:
 
 * the tension the particles carry is the least that keeps the meniscus quasi-static,
-  γ_p = min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²)) with Ca = ``MENISCUS_CAPILLARY`` and Oh =
-  ``MENISCUS_OHNESORGE``, not the liquid's γ. Two things were measured (water, b = 300 µm,
+  γ_p = min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²), D b (ΔP + p_c)) with Ca = ``MENISCUS_CAPILLARY``,
+  Oh = ``MENISCUS_OHNESORGE`` and D = ``MENISCUS_DRIVE``, not the liquid's γ. Three things were
+  measured (water, b = 300 µm,
   300 Pa, ds = 15 µm, 4 mm): the CSF's particle-scale noise is not damped below Oh ≈ 0.07
   (at ds = 30 µm fronts broke up within 3000 steps at Oh = 0.041, γ = 20 mN/m); and the contact
   line drags, bulging the meniscus forward into a back pressure that grows with γ_p: the
   column ran 1.3 %, 4.7 % and 14 % behind the lumped curve at γ_p = 6.7, 13.6 and 26.7 mN/m
   (η from the leading edge +0.9 %, +5.1 %, +17 %) before the net-force removal below, and
-  3.6 % (η +3.0 %) at 13.2 mN/m with it. The shape needs only a small capillary number
-  μU/γ_p (recorded in the run file);
+  3.6 % (η +3.0 %) at 13.2 mN/m with it. And the meniscus' back pressure, the channel's linear
+  pressure profile extrapolated to the front, is ≈ 0.02 γ_p/b (power law, 30 Pa, 20 µm, mean of
+  15 snapshots: 0.64 ± 0.12 Pa at γ_p = 8.4 mN/m, 0.27 ± 0.10 at 0.9, 0.09 ± 0.13 at 0.5): the
+  last bound keeps it below 0.5 % of the drive, which only binds where the drive is small (the
+  shipped power law: 1.8 mN/m instead of 13.9, whose ≈ 1 Pa would slow its flow by ≈ 6 %). The shape needs only a small
+  capillary number μU/γ_p (recorded in the run file);
 * the interface meets the walls at 90° (sph.wetting) and the step's net surface force is
   removed, as for a drop (sph.surface_force), so the meniscus carries no pressure of its own
   and the whole p_c = 2γ cos θ (1/b + 1/w) stays in the inlet's drive, as without the surface
@@ -82,9 +87,11 @@ OUTLET_REACH = 0.1
 #: distance from a wall plane within which the meniscus is turned square to it, in spacings (sph.wetting)
 WETTING_REACH = 1.0
 #: the meniscus' capillary number μ U_peak/γ_p and particle-scale Ohnesorge number
-#: μ/sqrt(ρ0 γ_p ds), the least of each its surface tension γ_p keeps
+#: μ/sqrt(ρ0 γ_p ds), the least of each its surface tension γ_p keeps, and the largest share of
+#: the drive ΔP + p_c its Laplace scale γ_p/b may reach
 MENISCUS_CAPILLARY = 0.02
 MENISCUS_OHNESORGE = 0.1
+MENISCUS_DRIVE = 0.2
 #: free slip at the contact line (sph.contact.ContactLineSlip)
 CONTACT_SLIP = True
 
@@ -223,13 +230,15 @@ class Channel(Scene):
     @property
     def meniscus_tension(self) -> float:
         """γ_p, the surface tension the particles carry [N/m]: 0 unless the meniscus is
-        resolved, then min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²)) with μ the reference viscosity."""
+        resolved, then min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²), D b (ΔP + p_c)) with μ the
+        reference viscosity."""
         if not self.resolved:
             return 0.0
         mu = self.reference_viscosity
         quasi_static = mu * self.u_peak / MENISCUS_CAPILLARY
         stable = mu**2 / (self.fluid.density * self.spacing * MENISCUS_OHNESORGE**2)
-        return min(self.case.fluid.surface_tension, quasi_static, stable)
+        no_drag = MENISCUS_DRIVE * self.case.geometry.height * self.drive
+        return min(self.case.fluid.surface_tension, quasi_static, stable, no_drag)
 
     @property
     def viscosity_max(self) -> float:

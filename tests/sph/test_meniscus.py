@@ -50,10 +50,11 @@ def test_surface_force_key():
 
 
 def test_meniscus_tension_is_the_least_that_keeps_the_shape():
-    """γ_p = min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²)): water at 30 µm and a slower front at 15 µm
-    by the capillary number, water at 15 µm by the particle Ohnesorge number, a liquid of low
-    tension carries its full γ."""
-    from sph.scenes.channel import MENISCUS_CAPILLARY, MENISCUS_OHNESORGE, Channel
+    """γ_p = min(γ, μ U_peak/Ca, μ²/(ρ0 ds Oh²), D b (ΔP + p_c)): water at 30 µm and a slower
+    front at 15 µm by the capillary number, water at 15 µm by the particle Ohnesorge number,
+    the shipped 30 Pa power law by its drive, a liquid of low tension carries its full γ."""
+    from sph.case import load_case
+    from sph.scenes.channel import MENISCUS_CAPILLARY, MENISCUS_DRIVE, MENISCUS_OHNESORGE, Channel
 
     mu, rho = 1e-3, 998.0
     water = Channel(_tiny())
@@ -64,6 +65,8 @@ def test_meniscus_tension_is_the_least_that_keeps_the_shape():
     assert slow.meniscus_tension == pytest.approx(mu * slow.u_peak / MENISCUS_CAPILLARY, rel=1e-12)
     for scene in (water, fine, slow):
         assert scene.meniscus_tension < 0.0728
+    power_law = Channel(load_case(CASES / "powerlaw_300um.toml"))
+    assert power_law.meniscus_tension == pytest.approx(MENISCUS_DRIVE * 300e-6 * 30.0, rel=1e-9)
     weak = Channel(_tiny(surface_tension="1mN/m"))
     assert weak.meniscus_tension == pytest.approx(1e-3, rel=1e-12)
     assert Channel(_tiny("none")).meniscus_tension == 0.0
