@@ -13,11 +13,12 @@ particles carry the Shepard mean of their fluid neighbours' ν (higher than the 
 row's, sph.walls), the arithmetic mean overstated the wall stress. Steady power-law plane
 Poiseuille flow (n = 0.6, 300 µm gap, tests/sph/test_power_law_poiseuille.py), mean velocity
 against the exact one at γ̇_w ≈ 430 / 93 1/s: arithmetic −4.2 / −1.9 % (15 particles across),
-−1.9 / −0.4 % (30); harmonic −3.1 / −1.3 % and −1.6 / −0.15 %. It is the Brookshaw/Morris Laplacian
-estimate, the same in 2D and 3D.
+−1.9 / −0.4 % (30); harmonic −3.1 / −1.3 % and −1.6 / −0.15 %.
 
-The model sets ν_i each step. :class:`Newtonian` gives ν_i = μ/ρ_i; a power law
-(μ = K γ̇ⁿ⁻¹ from the particle shear rate) is the next drop-in with the same ``update``.
+It is the Brookshaw/Morris Laplacian estimate, the same in 2D and 3D.
+
+The model sets ν_i each step: :class:`Newtonian` ν_i = μ/ρ_i, :class:`PowerLaw`
+ν_i = K γ̇_iⁿ⁻¹/ρ_i from the particle shear rate, both through the same ``update``.
 
 Lattice normalisation. On the particle lattice, with h = 1.8 ds and η² = 0.01 h², this sum
 returns 0.980 (2D) and 0.986 (3D) times the exact Laplacian (of u = y², say): a steady shear

@@ -33,8 +33,9 @@ the leading edge misreads the flow (R² 0.93–0.94 and η 13–15 % low against
   pressure profile extrapolated to the front, is ≈ 0.02 γ_p/b (power law, 30 Pa, 20 µm, mean of
   15 snapshots: 0.64 ± 0.12 Pa at γ_p = 8.4 mN/m, 0.27 ± 0.10 at 0.9, 0.09 ± 0.13 at 0.5): the
   last bound keeps it below 0.5 % of the drive. It binds only where the drive is small (the
-  shipped power law: 1.8 mN/m instead of 13.9, whose ≈ 1 Pa would slow the flow by ≈ 6 %).
-  The shape needs only a small capillary number μU/γ_p (recorded in the run file);
+  shipped power law: 1.8 mN/m instead of 13.9; over its whole run the edge's R² against the
+  lumped curve went 0.985 → 0.988). The shape needs only a small capillary number μU/γ_p
+  (recorded in the run file);
 * the interface meets the walls at 90° (sph.wetting) and the step's net surface force is
   removed, as for a drop (sph.surface_force), so the meniscus carries no pressure of its own
   and the whole p_c = 2γ cos θ (1/b + 1/w) stays in the inlet's drive, as without the surface
