@@ -84,7 +84,8 @@ def crossing_time(trace: FrontTrace, x_cross: float, half_window: float) -> tupl
         return np.nan, np.nan
     tx = tc + (x_cross - a) / b
     jac = np.array([-1.0 / b, -(x_cross - a) / b**2])
-    return float(tx), float(np.sqrt(jac @ cov @ jac))
+    var = float(jac @ cov @ jac)  # ≥ 0 but for rounding where the samples are nearly collinear in t
+    return float(tx), float(np.sqrt(max(var, 0.0)))
 
 
 def segment_velocities(trace: FrontTrace, segment: float = 1e-3) -> Segments:
