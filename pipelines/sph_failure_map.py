@@ -29,7 +29,7 @@ also run once as shipped (full fill, rows "shipped"). Writes ``sph_failure_map.c
 (every point), ``sph_failure_edges.csv`` (one row per spacing × cfl × c0 rule),
 ``sph_failure_margin.json`` and ``sph_failure_map.png`` (one panel per cfl and c0 rule).
 
-    python pipelines/sph_failure_map.py [--quick] [--out results/bench] [--timeout 600] [--resume]
+    python pipelines/sph_failure_map.py [--quick] [--out results/bench] [--timeout 1200] [--resume]
 
 ``--quick`` (a smoke test, ~30 s): two points at 30 µm (300 Pa at cfl 0.25, 1 MPa at cfl 1).
 """
@@ -269,7 +269,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smoke test: two points at 30 µm")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
-    ap.add_argument("--timeout", type=float, default=600.0, help="wall-time limit of one point [s]")
+    ap.add_argument("--timeout", type=float, default=1200.0,
+                    help="wall-time limit of one point [s] (the shipped power law takes ~10 min)")
     ap.add_argument("--resume", action="store_true", help="keep the points already run (same case file)")
     args = ap.parse_args(argv)
     out = Path(args.out)
