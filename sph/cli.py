@@ -47,16 +47,22 @@ def _cuda_present() -> bool:
 
 def init_taichi(arch: str, precision: str, quiet: bool = True) -> None:
     """The one place entry points initialise Taichi. ``gpu`` means CUDA and must find it
-    (probing other GPU backends on a machine without one can crash the process)."""
+    (probing other GPU backends on a machine without one can crash the process). On the CPU
+    the thread pool's workers are pinned one per core (sph.threads)."""
     if arch == "gpu" and not _cuda_present():
         raise RuntimeError("--arch gpu: no CUDA driver (libcuda) on this machine; use --arch cpu")
     import taichi as ti
 
+    from .threads import pin_pool_workers, thread_ids
+
+    before = thread_ids()
     ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda,
             default_fp=ti.f64 if precision == "f64" else ti.f32,
             log_level=ti.WARN if quiet else ti.INFO)
     if arch == "gpu" and ti.lang.impl.current_cfg().arch != ti.cuda:
         raise RuntimeError("--arch gpu: Taichi could not start CUDA on this machine")
+    if arch == "cpu":
+        pin_pool_workers(before)
 
 
 class _Progress:

@@ -7,7 +7,8 @@ original index so that :meth:`ParticleFields.to_numpy` returns arrays in scene o
 import numpy as np
 import taichi as ti
 
-from .particles import ParticleSet
+from .particles import ParticleSet, ParticleType
+
 
 #: fields that travel with a particle when the set is reordered (the rest is recomputed)
 _CARRIED = ("x", "v", "a", "kind", "pid", "mass")
@@ -81,6 +82,7 @@ class ParticleFields:
         self._uniform = self.uniform_mass is not None
         #: the particle types present (a scene without walls has only fluid)
         self.types = tuple(int(t) for t in np.unique(particles.kind))
+        self.has_walls = ParticleType.WALL in self.types
         #: whether the light per-particle loops of every module run serially (serial_on_cpu)
         self.serial = serial_on_cpu(self.n)
 
@@ -89,6 +91,12 @@ class ParticleFields:
         """m_i; a compile-time constant when the masses are uniform, which spares the pair
         loops a load per neighbour."""
         return self.uniform_mass if ti.static(self._uniform) else self.mass[i]
+
+    @ti.func
+    def seen_velocity(self, j):
+        """The velocity particle j shows a neighbour's viscous term: ``v_seen`` (the walls'
+        ghost velocity, the fluid's own, sph.walls) where the scene has walls, else v."""
+        return self.v_seen[j] if ti.static(self.has_walls) else self.v[j]
 
     @ti.kernel
     def _gather(self, order: ti.template()):

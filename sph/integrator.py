@@ -18,6 +18,7 @@ clear message when that happens. It also measures the largest displacement since
 
 import math
 
+import numpy as np
 import taichi as ti
 
 from .particles import ParticleType
@@ -44,13 +45,24 @@ class VelocityVerlet:
         # 0: max |v|², 1: max |a|², 2: max ν (kick); 3: escaped count, 4: pid of one escaped
         # particle (drift); 5: count of non-finite velocities (kick); 6: max |x − x_ref|² (drift)
         self.status = ti.field(float, 7)
+        #: the status as the host reads it: each kernel ends by copying its slots here, which
+        #: spares a read-back launch per step
+        self.host = np.zeros(7)
         self.block = 1024
         self.n_blocks = (self.f.n + self.block - 1) // self.block
 
-    @ti.kernel
-    def kick_drift(self, dt: float):
+    def kick_drift(self, dt: float) -> None:
         """First half kick and drift, with the escape count and the largest squared
         displacement from ``x_ref`` (reduced per block, as in :meth:`kick`)."""
+        self._kick_drift(dt, self.host)
+
+    def kick(self, dt: float) -> None:
+        """Second half kick, with the maxima Δt needs (reduced per block of particles, then
+        across blocks, to keep atomics off the per-particle path)."""
+        self._kick(dt, self.host)
+
+    @ti.kernel
+    def _kick_drift(self, dt: float, host: ti.types.ndarray()):
         self.status[3] = 0.0
         self.status[4] = -1.0
         self.status[6] = 0.0
@@ -75,15 +87,15 @@ class VelocityVerlet:
                     d = x - self.x_ref[i]
                     moved2_max = ti.max(moved2_max, d.dot(d))
             ti.atomic_max(self.status[6], moved2_max)
+        for k in ti.static((3, 4, 6)):
+            host[k] = self.status[k]
 
     def moved2(self) -> float:
         """max |x − x_ref|² over the fluid after the last :meth:`kick_drift` (0 before)."""
-        return float(self.status[6])
+        return float(self.host[6])
 
     @ti.kernel
-    def kick(self, dt: float):
-        """Second half kick, with the maxima Δt needs (reduced per block of particles, then
-        across blocks, to keep atomics off the per-particle path)."""
+    def _kick(self, dt: float, host: ti.types.ndarray()):
         for k in ti.static((0, 1, 2, 5)):
             self.status[k] = 0.0
         ti.loop_config(serialize=self.f.serial)
@@ -106,9 +118,11 @@ class VelocityVerlet:
             ti.atomic_max(self.status[1], a2_max)
             ti.atomic_max(self.status[2], nu_max)
             ti.atomic_add(self.status[5], bad)
+        for k in ti.static((0, 1, 2, 5)):
+            host[k] = self.status[k]
 
     def time_step(self, h: float, c0: float, cfl: float, status) -> float:
-        """Δt of Eq. 2.69 and the acoustic CFL, from ``status`` (read after :meth:`kick`)."""
+        """Δt of Eq. 2.69 and the acoustic CFL, from ``status`` (:attr:`host` after :meth:`kick`)."""
         v_max, a_max, nu_max = math.sqrt(status[0]), math.sqrt(status[1]), status[2]
         limits = [cfl * h / c0]
         if v_max > 0:

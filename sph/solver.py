@@ -48,7 +48,7 @@ import numpy as np
 import taichi as ti
 
 from .eos import TaitEOS
-from .fields import ParticleFields, read_small
+from .fields import ParticleFields
 from .integrator import VelocityVerlet
 from .kernels import WendlandC2, wendland
 from .neighbours import CellGrid
@@ -160,6 +160,8 @@ class Solver:
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
                                          nu=float, rho=float, m=float,
                                          n=self.vec, curv=float, moment=float)  # n, curv, moment: CSF
+        #: the viscosity model; a scene may replace it before :meth:`initialise` (the loops
+        #: compile on first use with the model's ``per_density`` choice)
         self.viscosity = Newtonian(self.f, config.mu)
         self.walls = AdamiWalls(self.f, self.grid, self.kernel, self.eos, config.gravity,
                                 config.mu / config.rho0)
@@ -194,6 +196,8 @@ class Solver:
                 self.f.rho[i] = rho
                 self.f.p[i] = p
                 self.f.p_rho2[i] = p / (rho * rho)
+                if ti.static(self.viscosity.per_density):
+                    self.f.nu[i] = self.viscosity.kinematic(rho)
                 s = self.kernel.h * acc.grad.norm() / self.eos.rho0
                 self.f.surface[i] = s
                 if ti.static(self.has_csf):
@@ -230,7 +234,7 @@ class Solver:
         acc.virial += acc.m * c * r2
         grad_w = gf * r
         acc.visc += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
-                                 acc.v - self.f.v_seen[j], self.eta2)
+                                 acc.v - self.f.seen_velocity(j), self.eta2)
         if ti.static(self.has_csf):
             nj = self.csf.normal[j]
             if nj.norm_sqr() > 0.0:
@@ -271,8 +275,10 @@ class Solver:
             self.csf.smooth_normals()
         for hook in self.pressure_hooks:
             hook(self)
-        self.walls.apply()
-        self.viscosity.update()
+        if self.f.has_walls:
+            self.walls.apply()
+        if not self.viscosity.per_density:
+            self.viscosity.update()
         for hook in self.hooks:
             hook(self)
         self.forces()
@@ -296,7 +302,7 @@ class Solver:
         """Accelerations and the first Δt at t = 0."""
         self._evaluate()
         self.integrator.kick(0.0)
-        status = read_small(self.integrator.status)
+        status = self.integrator.host
         self._check(status)
         self.dt = self._time_step(status)
 
@@ -312,7 +318,7 @@ class Solver:
         self.integrator.kick(dt)
         self.t += dt
         self.steps += 1
-        status = read_small(self.integrator.status)
+        status = self.integrator.host
         self._check(status)
         self.dt = self._time_step(status)
         return dt

@@ -17,8 +17,8 @@ against the exact one at γ̇_w ≈ 430 / 93 1/s: arithmetic −4.2 / −1.9 % (
 
 It is the Brookshaw/Morris Laplacian estimate, the same in 2D and 3D.
 
-The model sets ν_i each step: :class:`Newtonian` ν_i = μ/ρ_i, :class:`PowerLaw`
-ν_i = K γ̇_iⁿ⁻¹/ρ_i from the particle shear rate, both through the same ``update``.
+The model sets ν_i each step: :class:`Newtonian` ν_i = μ/ρ_i (in the solver's density loop),
+:class:`PowerLaw` ν_i = K γ̇_iⁿ⁻¹/ρ_i from the particle shear rate (its own ``update`` pass).
 
 Lattice normalisation. On the particle lattice, with h = 1.8 ds and η² = 0.01 h², this sum
 returns 0.980 (2D) and 0.986 (3D) times the exact Laplacian (of u = y², say): a steady shear
@@ -50,18 +50,18 @@ def lattice_correction(spacing: float, h: float, dim: int) -> float:
 
 @ti.data_oriented
 class Newtonian:
-    """Constant dynamic viscosity μ [Pa·s]."""
+    """Constant dynamic viscosity μ [Pa·s]: ν_i = μ/ρ_i, set by the solver's density loop
+    (``per_density``), which spares a pass of its own."""
+
+    per_density = True
 
     def __init__(self, fields, mu: float):
         self.f = fields
         self.mu = float(mu)
 
-    @ti.kernel
-    def update(self):
-        ti.loop_config(serialize=self.f.serial)
-        for i in range(self.f.n):
-            if self.f.kind[i] == ParticleType.FLUID:
-                self.f.nu[i] = self.mu / self.f.rho[i]
+    @ti.func
+    def kinematic(self, rho):
+        return self.mu / rho
 
 
 @ti.func
@@ -98,8 +98,10 @@ class PowerLaw:
     The centre of a channel flow has γ̇ → 0: there the clip makes the fluid Newtonian with
     μ_max, which changes the flow rate little if γ̇_min ≪ the wall shear rate. Near a free
     surface the truncated kernel underestimates γ̇ (so μ is too high there, again clipped).
-    ``update`` has the same role as :meth:`Newtonian.update` (run after the wall BC).
+    ``update`` runs after the wall BC, whose ghost velocities it needs.
     """
+
+    per_density = False
 
     def __init__(self, fields, grid, kernel, K: float, n: float, shear_rate_min: float,
                  shear_rate_max: float, spacing: float):
@@ -121,7 +123,7 @@ class PowerLaw:
 
     @ti.func
     def _grad_task(self, i, j, r, r2, acc: ti.template()):
-        vj = self.f.v_seen[j]
+        vj = self.f.seen_velocity(j)
         gf = self.kernel.grad_factor(ti.sqrt(r2))
         acc += (self.f.mass_of(j) / self.f.rho[j]) * (vj - self.f.v[i]).outer_product(gf * r)
 

@@ -15,7 +15,8 @@ fluid neighbours keeps p_w = 0, ρ_w = ρ0.
 
 The velocity the viscous terms take for a neighbour j, ṽ_j for a wall and v_j for fluid, is
 stored for every particle (``v_seen``: the fluid's own velocity copied here), so that the pair
-loops read one field without branching on the particle type.
+loops read one field without branching on the particle type. A scene without wall particles
+skips this pass; its pair loops read v (sph.fields ``seen_velocity``).
 """
 
 import taichi as ti
@@ -36,8 +37,6 @@ class AdamiWalls:
         self.vec = ti.types.vector(self.dim, float)
         self.acc_t = ti.types.struct(sum_w=float, sum_pw=float, sum_rho_r_w=self.vec,
                                      sum_v_w=self.vec, sum_nu_w=float)
-        #: without wall particles the pass only copies v into v_seen: a light loop (sph.fields)
-        self.serial = fields.serial and ParticleType.WALL not in fields.types
 
     @ti.func
     def _gather(self, i, j, r, r2, acc: ti.template()):
@@ -51,7 +50,6 @@ class AdamiWalls:
 
     @ti.kernel
     def apply(self):
-        ti.loop_config(serialize=self.serial)
         for i in range(self.f.n):
             if self.f.kind[i] != ParticleType.FLUID:
                 acc = self.acc_t(sum_w=0.0, sum_pw=0.0, sum_rho_r_w=self.vec(0.0), sum_v_w=self.vec(0.0), sum_nu_w=0.0)
