@@ -248,3 +248,20 @@ def test_lumped_acceleration_is_u_du_dx(K, n, tubes):
     a = lumped.acceleration(x, 300.0, K, n, ch, tubes, True)
     assert a < 0
     assert a == pytest.approx(u * du / (2 * h), rel=1e-6)
+
+
+def test_the_drive_budget_of_a_tiny_run_closes(tiny_run):
+    """pipelines/sph_channel_budget.py: the channel walls' shear stress, rebuilt from a snapshot,
+    is the exact slit value for the flow rate, and the flow follows the lumped U(x). (The whole
+    friction over p_in b is not checked here: with a tube, p_in is a few Pa of the 300 and
+    swings with U from row to row.)"""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "pipelines"))
+    import sph_channel_budget as budget
+
+    out, case, _ = tiny_run
+    run = budget._run(out)
+    x, ratio = budget.flow_ratio(run)
+    assert len(x) > 10 and np.mean(ratio) == pytest.approx(1.0, abs=0.1)
+    front, u, per_bin, _ = budget.wall_stress(run, run["snapshots"][-1])
+    assert front > 0.6e-3 and u > 0 and len(per_bin) == int(front / budget.BIN)
+    assert np.median(per_bin) == pytest.approx(1.0, abs=0.2)

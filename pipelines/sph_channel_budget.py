@@ -1,0 +1,181 @@
+"""Where the drive of an sph2d channel run goes: flow, inlet and front pressure, wall stress.
+
+    python pipelines/sph_channel_budget.py run.h5 [--stress-snapshots 3]
+
+Three measures of one run file (``sph run`` of a ``scene = "channel"``, ``model = "sph2d"``):
+
+* the flow: the buffer's velocity U over the lumped model's U(x) at the column's length
+  (``trace/x_volume_m``), the same drive; a fixed entrance or front loss shows as a ratio that
+  approaches 1 as the column grows, a resistance spread along the channel as a constant one;
+* the pressure: in each snapshot of the last two thirds of the run, a straight line through the
+  core's SPH pressure (the middle three quarters of the height) from 0.3 mm to 0.3 mm behind the
+  front, read at x = 0 (the drive less any entrance loss) and at the front (the meniscus' back
+  pressure); mean and standard error over the snapshots (one snapshot scatters by ±1 Pa: a
+  density error of 1e-4 is 2–5 Pa at the shipped sound speeds);
+* the wall shear stress: the solver's viscous force of the channel walls on the fluid,
+  rebuilt from a snapshot in numpy (Adami ghost velocities, the power-law ν from the
+  lattice-corrected SPH shear rate, the harmonic pair viscosity; sph.walls, sph.viscosity),
+  per 0.2 mm of channel, over the exact slit value τ_w = K ((2n+1)/n · 2U/b)ⁿ for the flow rate
+  near the inlet; and the channel's whole friction over p_in b (p_in: the inlet's pressure,
+  ΔP + p_c less the tube's drop), which a steady flow makes 1.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+BIN = 0.2e-3  # [m] wall-stress bins
+MARGIN = 0.3e-3  # [m] pressure fit: from this x, to this far behind the front
+
+
+def _run(path):
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        a = dict(f.attrs)
+        if a.get("generator") != "sph-2d":
+            raise SystemExit(f"error: {path}: not an sph2d channel run (generator {a.get('generator')!r})")
+        run = {"attrs": a, "kind": f["particles/kind"][()], "mass": f["particles/mass_kg"][()],
+               "diag": {k: f["diagnostics"][k][()] for k in ("time_s", "buffer_velocity_m_per_s",
+                                                              "inlet_pressure_Pa")},
+               "x_volume": f["trace/x_volume_m"][()],
+               "snapshots": [dict({name: g[name][()] for name in g}, time_s=float(g.attrs["time_s"]))
+                             for _, g in sorted(f["snapshots"].items())]}
+    from frontrheo.runfile import read_run
+
+    trace = read_run(path)
+    run.update(t_trace=trace.t_s, tube=trace.tube, K_n=trace.K_n)
+    return run
+
+
+def flow_ratio(run):
+    """U / U_lumped(x_volume) at each diagnostics row (after the first two)."""
+    from frontrheo.theory import Channel
+
+    from sph import lumped
+
+    a = run["attrs"]
+    t, u = run["diag"]["time_s"], run["diag"]["buffer_velocity_m_per_s"]
+    x = np.interp(t, run["t_trace"] - run["t_trace"][0], run["x_volume"])
+    ch = Channel(float(a["height_m"]), float(a["width_m"]))
+    u_l = lumped.velocity(x, float(a["drive_Pa"]), *run["K_n"], ch, run["tube"], True)
+    return x[2:], u[2:] / u_l[2:]
+
+
+def pressure_ends(run):
+    """(p at x = 0, p at the front) [Pa] of each snapshot in the last two thirds."""
+    b = float(run["attrs"]["height_m"])
+    fluid = run["kind"] == 0
+    out = []
+    snaps = run["snapshots"]
+    for s in snaps[len(snaps) // 3:]:
+        x, p = s["x_m"], s["p_Pa"]
+        front = x[fluid & (x[:, 0] > 0), 0].max()
+        core = fluid & (np.abs(x[:, 1] - b / 2) < 3 * b / 8) & (x[:, 0] > MARGIN) & (x[:, 0] < front - MARGIN)
+        if core.sum() < 10:
+            continue
+        slope, p0 = np.polyfit(x[core, 0], p[core], 1)
+        out.append((p0, p0 + slope * front))
+    return np.array(out)
+
+
+def _pairs(x, reach):
+    from scipy.spatial import cKDTree
+
+    ij = cKDTree(x).query_pairs(reach, output_type="ndarray")
+    return np.concatenate([ij[:, 0], ij[:, 1]]), np.concatenate([ij[:, 1], ij[:, 0]])
+
+
+def wall_stress(run, snap):
+    """(front [m], U [m/s], τ_w/τ_exact per bin from x = 0, whole friction / (p_in b)), p_in
+    the inlet's pressure at the diagnostics row nearest the snapshot (ΔP + p_c − the tube's drop)."""
+    from sph.kernels import wendland, wendland_grad_factor
+    from sph.viscosity import gradient_correction, lattice_correction
+
+    a = run["attrs"]
+    ds, b = float(a["spacing_m"]), float(a["height_m"])
+    h = float(a["case_solver_h_ratio"]) * ds
+    K, n = run["K_n"]
+    d = run["diag"]
+    p_in = d["inlet_pressure_Pa"][np.argmin(np.abs(d["time_s"] - snap["time_s"]))]
+    clip = (float(a.get("shear_rate_min_1_s", 0.0)), float(a.get("shear_rate_max_1_s", np.inf)))
+    x, v, rho = snap["x_m"], snap["v_m_per_s"], snap["rho_kg_per_m3"]
+    m, fluid = run["mass"], run["kind"] == 0
+    i, j = _pairs(x, 2 * h)
+    r = x[i] - x[j]
+    d2 = (r * r).sum(1)
+    w = wendland(np.sqrt(d2), h, 2)
+    gf = wendland_grad_factor(np.sqrt(d2), h, 2)
+
+    def shepard(values, wall_to_fluid):  # Σ_f values_f W / Σ_f W at each wall particle
+        num = np.zeros((len(x),) + values.shape[1:])
+        den = np.zeros(len(x))
+        np.add.at(num, i[wall_to_fluid], w[wall_to_fluid, None] * values[j[wall_to_fluid]]
+                  if values.ndim > 1 else w[wall_to_fluid] * values[j[wall_to_fluid]])
+        np.add.at(den, i[wall_to_fluid], w[wall_to_fluid])
+        den = np.where(den > 0, den, np.inf)
+        return num / (den[:, None] if values.ndim > 1 else den)
+
+    w_f = ~fluid[i] & fluid[j]
+    seen = np.where(fluid[:, None], v, -shepard(v, w_f))  # Adami no-slip ghost (fixed walls)
+    f_any = fluid[i]
+    grad = np.zeros((len(x), 2, 2))
+    np.add.at(grad, i[f_any], ((m[j] / rho[j])[f_any, None, None]
+                               * np.einsum("pa,pb->pab", seen[j[f_any]] - v[i[f_any]], gf[f_any, None] * r[f_any])))
+    grad *= gradient_correction(ds, h, 2)
+    strain = 0.5 * (grad + grad.transpose(0, 2, 1))
+    rate = np.clip(np.sqrt(2 * (strain**2).sum((1, 2))), *clip)
+    nu = np.where(fluid, K * rate ** (n - 1) / rho, 0.0)
+    nu = np.where(fluid, nu, shepard(nu, w_f))
+    to_wall = fluid[i] & ~fluid[j] & (x[j, 0] > 0)  # the channel's walls, not the buffer's
+    ii, jj = i[to_wall], j[to_wall]
+    nij = 2 * nu[ii] * nu[jj] / np.maximum(nu[ii] + nu[jj], 1e-30)
+    term = m[jj] * 4 * nij * gf[to_wall] * d2[to_wall] / ((rho[ii] + rho[jj]) * (d2[to_wall] + 0.01 * h * h))
+    fx = np.zeros(len(x))
+    np.add.at(fx, ii, m[ii] * lattice_correction(ds, h, 2) * term * (v[ii, 0] - seen[jj, 0]))
+    front = x[fluid & (x[:, 0] > 0), 0].max()
+    u = v[fluid & (x[:, 0] > 0.25 * b) & (x[:, 0] < b), 0].mean()
+    tau_exact = K * ((2 * n + 1) / n * 2 * u / b) ** n
+    edges = np.arange(0.0, front + 1e-12, BIN)
+    per_bin = [-fx[fluid & (x[:, 0] >= lo) & (x[:, 0] < hi)].sum() / (2 * (hi - lo)) / tau_exact
+               for lo, hi in zip(edges[:-1], edges[1:])]
+    return front, u, np.array(per_bin), -fx[fluid & (x[:, 0] > 0)].sum() / (p_in * b)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run", help="run.h5 of an sph2d channel run")
+    ap.add_argument("--stress-snapshots", type=int, default=3,
+                    help="snapshots of the last two thirds the wall stress is rebuilt from")
+    args = ap.parse_args(argv)
+    if not Path(args.run).is_file():
+        raise SystemExit(f"error: {args.run}: no such file")
+    run = _run(args.run)
+    x, ratio = flow_ratio(run)
+    half = len(ratio) // 2
+    print(f"flow: U / U_lumped(x) {ratio.mean():.3f} over x = {x[0]*1e3:.2f}–{x[-1]*1e3:.2f} mm "
+          f"(first half {ratio[:half].mean():.3f}, second {ratio[half:].mean():.3f})")
+    ends = pressure_ends(run)
+    if len(ends):
+        se = ends.std(0, ddof=1) / np.sqrt(len(ends)) if len(ends) > 1 else np.full(2, np.nan)
+        p_in = run["diag"]["inlet_pressure_Pa"][len(run["diag"]["time_s"]) // 3:]
+        print(f"pressure ({len(ends)} snapshots): p(0) {ends[:, 0].mean():.2f} ± {se[0]:.2f} Pa for an inlet "
+              f"pressure of {p_in.mean():.2f} Pa (mean over the same time), p(front) {ends[:, 1].mean():.2f} "
+              f"± {se[1]:.2f} Pa")
+    snaps = run["snapshots"][len(run["snapshots"]) // 3:]
+    picks = np.unique(np.linspace(0, len(snaps) - 1, max(args.stress_snapshots, 1)).round().astype(int))
+    for k in picks:
+        front, u, per_bin, whole = wall_stress(run, snaps[k])
+        print(f"wall stress at front {front*1e3:.2f} mm (U {u*1e3:.3f} mm/s): τ_w/τ_exact per {BIN*1e3:.1f} mm "
+              f"from x = 0: {' '.join(f'{t:.2f}' for t in per_bin)}; mean {per_bin.mean():.3f}; "
+              f"friction / (p_in b) {whole:.3f}")
+
+
+if __name__ == "__main__":
+    main()
