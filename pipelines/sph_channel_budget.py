@@ -14,7 +14,8 @@ Three measures of one run file (``sph run`` of a ``scene = "channel"``, ``model 
   density error of 1e-4 is 2–5 Pa at the shipped sound speeds);
 * the wall shear stress: the solver's viscous force of the channel walls on the fluid,
   rebuilt from a snapshot in numpy (Adami ghost velocities, the power-law ν from the
-  lattice-corrected SPH shear rate, the harmonic pair viscosity; sph.walls, sph.viscosity),
+  lattice-corrected SPH shear rate, the harmonic pair viscosity; sph.walls, sph.viscosity; the
+  contact line's free slip is not rebuilt, so the bin at the front overstates its stress),
   per 0.2 mm of channel, over the exact slit value τ_w = K ((2n+1)/n · 2U/b)ⁿ for the flow rate
   near the inlet; and the channel's whole friction over p_in b (p_in: the inlet's pressure,
   ΔP + p_c less the tube's drop), which a steady flow makes 1.
@@ -41,7 +42,8 @@ def _run(path):
         a = dict(f.attrs)
         if a.get("generator") != "sph-2d":
             raise SystemExit(f"error: {path}: not an sph2d channel run (generator {a.get('generator')!r})")
-        run = {"attrs": a, "kind": f["particles/kind"][()], "mass": f["particles/mass_kg"][()],
+        offset = f["particles/wall_offset_m"][()] if "particles/wall_offset_m" in f else None
+        run = {"attrs": a, "kind": f["particles/kind"][()], "mass": f["particles/mass_kg"][()], "offset": offset,
                "diag": {k: f["diagnostics"][k][()] for k in ("time_s", "buffer_velocity_m_per_s",
                                                               "inlet_pressure_Pa")},
                "x_volume": f["trace/x_volume_m"][()],
@@ -97,6 +99,7 @@ def wall_stress(run, snap):
     the inlet's pressure at the diagnostics row nearest the snapshot (ΔP + p_c − the tube's drop)."""
     from sph.kernels import wendland, wendland_grad_factor
     from sph.viscosity import gradient_correction, lattice_correction
+    from sph.walls import BETA_MAX
 
     a = run["attrs"]
     ds, b = float(a["spacing_m"]), float(a["height_m"])
@@ -113,17 +116,25 @@ def wall_stress(run, snap):
     w = wendland(np.sqrt(d2), h, 2)
     gf = wendland_grad_factor(np.sqrt(d2), h, 2)
 
-    def shepard(values, wall_to_fluid):  # Σ_f values_f W / Σ_f W at each wall particle
-        num = np.zeros((len(x),) + values.shape[1:])
+    def shepard(pair_values, sel):  # Σ_f value_wf W_wf / Σ_f W_wf at each wall particle, pairs sel
+        num = np.zeros((len(x),) + pair_values.shape[1:])
         den = np.zeros(len(x))
-        np.add.at(num, i[wall_to_fluid], w[wall_to_fluid, None] * values[j[wall_to_fluid]]
-                  if values.ndim > 1 else w[wall_to_fluid] * values[j[wall_to_fluid]])
-        np.add.at(den, i[wall_to_fluid], w[wall_to_fluid])
+        ww = w[sel].reshape((-1,) + (1,) * (pair_values.ndim - 1))
+        np.add.at(num, i[sel], ww * pair_values[sel])
+        np.add.at(den, i[sel], w[sel])
         den = np.where(den > 0, den, np.inf)
-        return num / (den[:, None] if values.ndim > 1 else den)
+        return num / den.reshape((-1,) + (1,) * (pair_values.ndim - 1))
 
     w_f = ~fluid[i] & fluid[j]
-    seen = np.where(fluid[:, None], v, -shepard(v, w_f))  # Adami no-slip ghost (fixed walls)
+    # the no-slip ghost of fixed walls, −β v̂ (sph.walls; β = 1 for a run file without wall offsets)
+    beta = np.ones(len(x))
+    if run["offset"] is not None:
+        offset = run["offset"]
+        depth = np.linalg.norm(offset, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            gap = -(shepard(r, w_f) * offset).sum(1) / depth - depth
+            beta = np.where(depth > 0, np.minimum(depth / np.maximum(gap, 1e-12 * depth), BETA_MAX), 1.0)
+    seen = np.where(fluid[:, None], v, -beta[:, None] * shepard(v[j], w_f))
     f_any = fluid[i]
     grad = np.zeros((len(x), 2, 2))
     np.add.at(grad, i[f_any], ((m[j] / rho[j])[f_any, None, None]
@@ -132,7 +143,7 @@ def wall_stress(run, snap):
     strain = 0.5 * (grad + grad.transpose(0, 2, 1))
     rate = np.clip(np.sqrt(2 * (strain**2).sum((1, 2))), *clip)
     nu = np.where(fluid, K * rate ** (n - 1) / rho, 0.0)
-    nu = np.where(fluid, nu, shepard(nu, w_f))
+    nu = np.where(fluid, nu, shepard(nu[j], w_f))
     to_wall = fluid[i] & ~fluid[j] & (x[j, 0] > 0)  # the channel's walls, not the buffer's
     ii, jj = i[to_wall], j[to_wall]
     nij = 2 * nu[ii] * nu[jj] / np.maximum(nu[ii] + nu[jj], 1e-30)

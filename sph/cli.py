@@ -109,7 +109,7 @@ def run(args) -> int:
     particles = sim.scene.particles()
     progress = None if args.quiet else _Progress(case.end_time)
     try:
-        with RunWriter(args.output, sim.parameters, case.text, particles.kind, particles.mass) as w:
+        with RunWriter(args.output, sim.parameters, case.text, particles) as w:
             sim.run(w, progress)
     finally:
         if progress is not None:

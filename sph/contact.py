@@ -74,7 +74,7 @@ class ContactLineSlip:
     contact line moves by slip over molecular lengths (the Huh–Scriven paradox). Here the
     wall particles within ``reach`` (one kernel support) of the contact line whose fluid
     neighbours are at a free surface — kernel-weighted mean surface indicator above
-    ``threshold`` (sph.solver) — get the free-slip ghost velocity (axial component +v̄_x instead of −v̄_x),
+    ``threshold`` (sph.solver) — get the free-slip ghost velocity (axial component +v̂_x instead of −β v̂_x, sph.walls),
     as the buffer walls do. The slip region is ~2h long, so the channel's resistance
     changes by ~2h/x (< 2 % beyond 2 mm at ds = 15 µm).
     """
@@ -104,7 +104,7 @@ class ContactLineSlip:
                 acc = self.acc_t(w=0.0, sw=0.0)
                 self.grid.for_each_neighbour(i, self._gather, acc)
                 if acc.w > 0.0 and acc.sw > self.threshold * acc.w:
-                    self.f.v_seen[i][0] = -self.f.v_seen[i][0]
+                    self.f.v_seen[i][0] = -self.f.v_seen[i][0] / self.f.ghost_factor[i]
                     self.active[None] += 1.0
 
     def count(self) -> int:

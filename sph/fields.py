@@ -11,7 +11,7 @@ from .particles import ParticleSet, ParticleType
 
 
 #: fields that travel with a particle when the set is reordered (the rest is recomputed)
-_CARRIED = ("x", "v", "a", "kind", "pid", "mass")
+_CARRIED = ("x", "v", "a", "kind", "pid", "mass", "wall_offset")
 #: up to this many particles the light loops run serially on a CPU (ParticleFields.serial)
 SERIAL_MAX = 150_000
 
@@ -53,6 +53,10 @@ class ParticleFields:
         the ghost velocity of the no-slip condition for walls [m/s] (set by sph.walls each step)
     surface : h |Σ_j (m_j/ρ0) ∇W_ij|, ≈ 0 in the bulk, O(1) at a free surface
     virial : Σ_j r_ij·F_ij of the pair force [J, or J/m in 2D]
+    wall_offset : from a wall particle to the nearest point of its wall's surface [m] (0: unknown;
+        sph.walls)
+    ghost_factor : β of a wall particle's ghost velocity ṽ = v_w − β (v̂ − v_w) (set by sph.walls
+        each step; a free-slip hook that mirrors ṽ divides by it)
     """
 
     def __init__(self, particles: ParticleSet):
@@ -63,12 +67,13 @@ class ParticleFields:
         self.v = ti.field(vec, self.n)
         self.a = ti.field(vec, self.n)
         self.v_seen = ti.field(vec, self.n)
+        self.wall_offset = ti.field(vec, self.n)
         self.kind = ti.field(ti.i32, self.n)
         self.pid = ti.field(ti.i32, self.n)
-        for name in ("mass", "rho", "p", "p_rho2", "nu", "surface", "virial"):
+        for name in ("mass", "rho", "p", "p_rho2", "nu", "surface", "virial", "ghost_factor"):
             setattr(self, name, ti.field(float, self.n))
         for name in _CARRIED:
-            dtype = vec if name in ("x", "v", "a") else getattr(self, name).dtype
+            dtype = vec if name in ("x", "v", "a", "wall_offset") else getattr(self, name).dtype
             setattr(self, "_t_" + name, ti.field(dtype, self.n))
         real = ti.lang.util.to_numpy_type(self.mass.dtype)  # f64 or f32, as ti.init chose
         self.x.from_numpy(particles.x.astype(real))
@@ -76,6 +81,7 @@ class ParticleFields:
         self.kind.from_numpy(particles.kind.astype(np.int32))
         self.pid.from_numpy(np.arange(self.n, dtype=np.int32))
         self.mass.from_numpy(particles.mass.astype(real))
+        self.wall_offset.from_numpy(particles.wall_offset.astype(real))
         masses = np.unique(particles.mass.astype(real))
         #: the mass of every particle if all have the same (every shipped scene), else None
         self.uniform_mass = float(masses[0]) if len(masses) == 1 else None
@@ -109,6 +115,7 @@ class ParticleFields:
             self._t_kind[k] = self.kind[i]
             self._t_pid[k] = self.pid[i]
             self._t_mass[k] = self.mass[i]
+            self._t_wall_offset[k] = self.wall_offset[i]
 
     @ti.kernel
     def _scatter_back(self):
@@ -120,6 +127,7 @@ class ParticleFields:
             self.kind[k] = self._t_kind[k]
             self.pid[k] = self._t_pid[k]
             self.mass[k] = self._t_mass[k]
+            self.wall_offset[k] = self._t_wall_offset[k]
 
     def permute(self, order) -> None:
         """Reorder the carried fields so that new slot k holds old particle ``order[k]``."""

@@ -96,12 +96,12 @@ class PressureInlet:
 
     @ti.kernel
     def free_slip(self):
-        """Free slip on the buffer walls: the Adami ghost velocity −v̄ (no slip, sph.walls,
-        fixed walls) gets its axial component flipped to +v̄_x."""
+        """Free slip on the buffer walls: the no-slip ghost velocity −β v̂ (sph.walls, fixed
+        walls) gets its axial component replaced by +v̂_x."""
         ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.WALL and self.f.x[i][0] < 0.0:
-                self.f.v_seen[i][0] = -self.f.v_seen[i][0]
+                self.f.v_seen[i][0] = -self.f.v_seen[i][0] / self.f.ghost_factor[i]
 
     @ti.kernel
     def bulk_tension(self, eos: ti.template(), threshold: float):

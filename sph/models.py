@@ -164,7 +164,7 @@ class ChannelSimulation:
         to_column = 1.0 / (case.fluid.density * scene.area)
         wall0 = time.perf_counter()
         reason = "end_time"
-        with RunWriter(output, self.parameters, case.text, self.particles.kind, self.particles.mass) as w:
+        with RunWriter(output, self.parameters, case.text, self.particles) as w:
             solver.initialise()
             next_row = next_snap = next_trace = 0.0
             while True:

@@ -5,6 +5,7 @@ Layout:
                           file text (``case_toml``), ``sph_version``, ``completed``
     /particles/kind       ParticleType per particle (int8), scene order
     /particles/mass_kg    mass per particle (kg, or kg/m in 2D)
+    /particles/wall_offset_m  from a wall particle to its wall's surface (m; 0: fluid or unknown)
     /diagnostics/<name>   one float64 series per diagnostic, a row per sample (names carry
                           their unit: time_s, kinetic_energy_J, pressure_max_Pa, ...)
     /snapshots/<k>        attributes time_s, step; datasets x_m, v_m_per_s, rho_kg_per_m3,
@@ -27,14 +28,12 @@ _SNAPSHOT_NAMES = {"x": "x_m", "v": "v_m_per_s", "rho": "rho_kg_per_m3", "p": "p
 class RunWriter:
     """Context manager writing one run; ``path`` appears only on success."""
 
-    def __init__(self, path, parameters: dict, case_text: str, kind: np.ndarray, mass: np.ndarray,
-                 flush_rows: int = 1000):
+    def __init__(self, path, parameters: dict, case_text: str, particles, flush_rows: int = 1000):
         self.path = Path(path)
         self.tmp = self.path.with_name(self.path.name + ".partial")
         self.parameters = parameters
         self.case_text = case_text
-        self.kind = kind
-        self.mass = mass
+        self.particles = particles  # sph.particles.ParticleSet, scene order
         self.flush_rows = flush_rows
         self._rows: list[dict] = []
         self._n_snapshots = 0
@@ -48,8 +47,10 @@ class RunWriter:
         attrs["case_toml"] = self.case_text
         attrs["sph_version"] = __version__
         attrs["completed"] = False
-        self.file.create_dataset("particles/kind", data=self.kind.astype(np.int8))
-        self.file.create_dataset("particles/mass_kg", data=self.mass)
+        p = self.particles
+        self.file.create_dataset("particles/kind", data=p.kind.astype(np.int8))
+        self.file.create_dataset("particles/mass_kg", data=p.mass)
+        self.file.create_dataset("particles/wall_offset_m", data=p.wall_offset)
         self.file.create_group("diagnostics")
         self.file.create_group("snapshots")
         return self

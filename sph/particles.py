@@ -38,19 +38,26 @@ class ParticleSet:
     v : (N, d) float64 array, velocities [m/s] (for walls: the prescribed wall velocity)
     kind : (N,) int32 array of :class:`ParticleType` values
     mass : (N,) float64 array [kg, or kg/m in 2D]
+    wall_offset : (N, d) float64 array, from a wall particle to the nearest point of its wall's
+        surface [m] (sph.walls): its depth and the wall's inward normal; 0 for fluid and for
+        walls built without it
     """
 
     x: np.ndarray
     v: np.ndarray
     kind: np.ndarray
     mass: np.ndarray
+    wall_offset: np.ndarray | None = None
 
     def __post_init__(self):
         n, d = self.x.shape
         if d not in (2, 3):
             raise ValueError(f"positions must be 2D or 3D, got {d} columns")
-        if self.v.shape != (n, d) or self.kind.shape != (n,) or self.mass.shape != (n,):
-            raise ValueError("x, v, kind and mass must describe the same particles")
+        if self.wall_offset is None:
+            object.__setattr__(self, "wall_offset", np.zeros((n, d)))  # frozen: set once, here
+        if (self.v.shape != (n, d) or self.kind.shape != (n,) or self.mass.shape != (n,)
+                or self.wall_offset.shape != (n, d)):
+            raise ValueError("x, v, kind, mass and wall_offset must describe the same particles")
 
     @property
     def dim(self) -> int:
@@ -70,7 +77,12 @@ class ParticleSet:
             v=np.concatenate([p.v for p in parts]),
             kind=np.concatenate([p.kind for p in parts]).astype(np.int32),
             mass=np.concatenate([p.mass for p in parts]),
+            wall_offset=np.concatenate([p.wall_offset for p in parts]),
         )
+
+    def subset(self, keep: np.ndarray) -> "ParticleSet":
+        """The particles where ``keep`` (a boolean mask) is true."""
+        return ParticleSet(self.x[keep], self.v[keep], self.kind[keep], self.mass[keep], self.wall_offset[keep])
 
 
 def lattice(lower, upper, spacing: float) -> np.ndarray:

@@ -12,8 +12,10 @@ viscous flux between two particles continuous, as in a finite-volume face: next 
 particles carry the Shepard mean of their fluid neighbours' ν (higher than the first fluid
 row's, sph.walls), the arithmetic mean overstated the wall stress. Steady power-law plane
 Poiseuille flow (n = 0.6, 300 µm gap, tests/sph/test_power_law_poiseuille.py), mean velocity
-against the exact one at γ̇_w ≈ 430 / 93 1/s: arithmetic −4.2 / −1.9 % (15 particles across),
-−1.9 / −0.4 % (30); harmonic −3.1 / −1.3 % and −1.6 / −0.15 %.
+against the exact one at γ̇_w ≈ 430 / 93 1/s, with Adami's wall ghost velocity: arithmetic −4.2 /
+−1.9 % (15 particles across), −1.9 / −0.4 % (30); harmonic −3.1 / −1.3 % and −1.6 / −0.15 %.
+With the ghost velocity extrapolated to zero at the wall surface (sph.walls), harmonic: −0.9 /
++0.9 % (15 across), −0.4 / +1.1 % (30).
 
 It is the Brookshaw/Morris Laplacian estimate, the same in 2D and 3D.
 

@@ -5,10 +5,23 @@ pressure, density, velocity and viscosity that make the wall hold the fluid:
 
     p_w = [ Σ_f p_f W_wf + (g − a_w) · Σ_f ρ_f r_wf W_wf ] / Σ_f W_wf        (Adami Eq. 27)
     ρ_w = ρ(p_w)   (inverse Tait EOS)
-    ṽ_w = 2 v_w − Σ_f v_f W_wf / Σ_f W_wf                                   (no slip, Eq. 22–23)
+    ṽ_w = v_w − β_w (v̂_w − v_w),   v̂_w = Σ_f v_f W_wf / Σ_f W_wf           (no slip, Eq. 22–23)
     ν_w = Σ_f ν_f W_wf / Σ_f W_wf
 
-with r_wf = x_w − x_f and f running over fluid neighbours. The hydrostatic term makes the wall
+with r_wf = x_w − x_f and f running over fluid neighbours. Adami's β_w = 1 mirrors the
+velocity v̂_w as if it were the fluid's at the wall particle's mirror point; but v̂_w, a Shepard
+mean, is the velocity at the centroid of the fluid neighbours, at a height δ_w above the wall
+surface that is not the particle's depth d_w below it (on the lattice at h = 1.8 ds: first
+wall layer at ds/2, δ = 0.67 ds; second at 1.5 ds, δ = 0.52 ds; the third, at 2.5 ds, sees
+the first fluid row only, δ = 0.5 ds). Extrapolating linearly to zero at the surface gives
+β_w = d_w/δ_w, δ_w = −(Σ_f r_wf W_wf / Σ_f W_wf)·n_w − d_w, clipped to [0, BETA_MAX] (Morris
+et al. 1997 use the same ratio per pair); d_w and the inward normal n_w come from the
+particle's ``wall_offset`` to the surface (the scene's, sph.scenes.base), and walls built
+without one keep β_w = 1. The height is taken along the normal, so that at a front, where the
+fluid centroid also moves along the wall, β stays what it is under the bulk.
+In steady power-law Poiseuille flow (n = 0.6, 15 particles across) the first fluid row's shear
+rate went 0.81 → 0.92 of the exact one, and the mean velocity −1.3 / −3.1 % → +0.9 / −0.9 %
+(γ̇_w 93 / 430 1/s). The hydrostatic term makes the wall
 pressure exceed the fluid's by ρ g·r below a column, so a fluid at rest under gravity stays at
 rest and does not sink into the wall. Walls are fixed here (a_w = 0). A wall particle without
 fluid neighbours keeps p_w = 0, ρ_w = ρ0.
@@ -23,6 +36,9 @@ import taichi as ti
 
 from .particles import ParticleType
 
+#: the largest ghost-velocity factor β_w (a deep wall particle sees only the fluid's first rows)
+BETA_MAX = 3.0
+
 
 @ti.data_oriented
 class AdamiWalls:
@@ -35,7 +51,7 @@ class AdamiWalls:
         self.fluid_nu = float(fluid_nu)
         self.dim = fields.dim
         self.vec = ti.types.vector(self.dim, float)
-        self.acc_t = ti.types.struct(sum_w=float, sum_pw=float, sum_rho_r_w=self.vec,
+        self.acc_t = ti.types.struct(sum_w=float, sum_pw=float, sum_r_w=self.vec, sum_rho_r_w=self.vec,
                                      sum_v_w=self.vec, sum_nu_w=float)
 
     @ti.func
@@ -44,6 +60,7 @@ class AdamiWalls:
             w = self.kernel.value(ti.sqrt(r2))
             acc.sum_w += w
             acc.sum_pw += self.f.p[j] * w
+            acc.sum_r_w += w * r
             acc.sum_rho_r_w += self.f.rho[j] * w * r
             acc.sum_v_w += self.f.v[j] * w
             acc.sum_nu_w += self.f.nu[j] * w
@@ -52,14 +69,22 @@ class AdamiWalls:
     def apply(self):
         for i in range(self.f.n):
             if self.f.kind[i] != ParticleType.FLUID:
-                acc = self.acc_t(sum_w=0.0, sum_pw=0.0, sum_rho_r_w=self.vec(0.0), sum_v_w=self.vec(0.0), sum_nu_w=0.0)
+                acc = self.acc_t(sum_w=0.0, sum_pw=0.0, sum_r_w=self.vec(0.0), sum_rho_r_w=self.vec(0.0),
+                                 sum_v_w=self.vec(0.0), sum_nu_w=0.0)
                 self.grid.for_each_neighbour(i, self._gather, acc)
                 p = 0.0
                 v_ghost = self.f.v[i]
                 nu = self.fluid_nu
+                beta = 1.0
                 if acc.sum_w > 0.0:
                     p = (acc.sum_pw + self.g.dot(acc.sum_rho_r_w)) / acc.sum_w
-                    v_ghost = 2.0 * self.f.v[i] - acc.sum_v_w / acc.sum_w
+                    offset = self.f.wall_offset[i]
+                    depth = offset.norm()
+                    if depth > 0.0:
+                        # δ_w: the fluid centroid's height above the surface, along its normal
+                        gap = -(acc.sum_r_w / acc.sum_w).dot(offset) / depth - depth
+                        beta = ti.min(depth / ti.max(gap, 1e-12 * depth), BETA_MAX)
+                    v_ghost = self.f.v[i] - beta * (acc.sum_v_w / acc.sum_w - self.f.v[i])
                     nu = acc.sum_nu_w / acc.sum_w
                 p = ti.max(p, self.eos.p_min)
                 rho = self.eos.density(p)
@@ -67,6 +92,7 @@ class AdamiWalls:
                 self.f.rho[i] = rho
                 self.f.p_rho2[i] = p / (rho * rho)
                 self.f.v_seen[i] = v_ghost
+                self.f.ghost_factor[i] = beta
                 self.f.nu[i] = nu
             else:
                 self.f.v_seen[i] = self.f.v[i]

@@ -1,7 +1,7 @@
 """The scene interface: a scene builds the particles, the box, the body force, and may add
 per-step boundary kernels and its own diagnostics to a solver."""
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -87,7 +87,11 @@ class Scene:
                 hi[axis] = inner_upper[axis]
         x = lattice(lo, hi, ds)
         inside = np.all((x > np.asarray(inner_lower)) & (x < np.asarray(inner_upper)), axis=1)
-        return make_particles(x[~inside], ParticleType.WALL, self.mass)
+        x = x[~inside]
+        # to the wall surface: to the nearest point of the box (sph.walls)
+        offset = np.clip(x, np.asarray(inner_lower), np.asarray(inner_upper)) - x
+        walls = make_particles(x, ParticleType.WALL, self.mass)
+        return replace(walls, wall_offset=offset)
 
 
 def capillary_velocity(surface_tension: float, density: float, radius: float) -> float:

@@ -67,7 +67,7 @@ class Poiseuille(Scene):
         for axis in range(self.dim):
             if axis != 1:
                 keep &= (walls.x[:, axis] > 0) & (walls.x[:, axis] < length)
-        walls = ParticleSet(walls.x[keep], walls.v[keep], walls.kind[keep], walls.mass[keep])
+        walls = walls.subset(keep)
         return ParticleSet.concatenate(fluid, walls)
 
     def domain(self):
