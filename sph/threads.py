@@ -12,9 +12,9 @@ scales 2.0× either way: the loss is placement, not the loop.
 
 The workers are told apart from Taichi's other threads (the compiler's) by running a short
 parallel loop a few times (~50 ms) and seeing which threads' CPU time grew
-(``/proc/self/task/*/schedstat``, ns).
-The same is what OpenMP's OMP_PROC_BIND does for its own pool. Where /proc or
-``os.sched_setaffinity`` is missing, or the process may use one core only, nothing happens.
+(``/proc/self/task/*/schedstat``, ns). OpenMP's OMP_PROC_BIND does the same for its own
+pool. Where /proc or ``os.sched_setaffinity`` is missing, or the process may use one core
+only, nothing happens.
 """
 from __future__ import annotations
 
