@@ -45,7 +45,7 @@ def _run(path):
         offset = f["particles/wall_offset_m"][()] if "particles/wall_offset_m" in f else None
         run = {"attrs": a, "kind": f["particles/kind"][()], "mass": f["particles/mass_kg"][()], "offset": offset,
                "diag": {k: f["diagnostics"][k][()] for k in ("time_s", "buffer_velocity_m_per_s",
-                                                              "inlet_pressure_Pa")},
+                                                              "inlet_pressure_mean_Pa")},
                "x_volume": f["trace/x_volume_m"][()],
                "snapshots": [dict({name: g[name][()] for name in g}, time_s=float(g.attrs["time_s"]))
                              for _, g in sorted(f["snapshots"].items())]}
@@ -96,7 +96,8 @@ def _pairs(x, reach):
 
 def wall_stress(run, snap):
     """(front [m], U [m/s], τ_w/τ_exact per bin from x = 0, whole friction / (p_in b)), p_in
-    the inlet's pressure at the diagnostics row nearest the snapshot (ΔP + p_c − the tube's drop)."""
+    the inlet's pressure (ΔP + p_c − the tube's drop), its mean over the steps up to the
+    diagnostics row nearest the snapshot."""
     from sph.kernels import wendland, wendland_grad_factor
     from sph.viscosity import gradient_correction, lattice_correction
     from sph.walls import BETA_MAX
@@ -106,7 +107,7 @@ def wall_stress(run, snap):
     h = float(a["case_solver_h_ratio"]) * ds
     K, n = run["K_n"]
     d = run["diag"]
-    p_in = d["inlet_pressure_Pa"][np.argmin(np.abs(d["time_s"] - snap["time_s"]))]
+    p_in = d["inlet_pressure_mean_Pa"][np.argmin(np.abs(d["time_s"] - snap["time_s"]))]
     clip = (float(a.get("shear_rate_min_1_s", 0.0)), float(a.get("shear_rate_max_1_s", np.inf)))
     x, v, rho = snap["x_m"], snap["v_m_per_s"], snap["rho_kg_per_m3"]
     m, fluid = run["mass"], run["kind"] == 0
@@ -175,9 +176,9 @@ def main(argv=None):
     ends = pressure_ends(run)
     if len(ends):
         se = ends.std(0, ddof=1) / np.sqrt(len(ends)) if len(ends) > 1 else np.full(2, np.nan)
-        p_in = run["diag"]["inlet_pressure_Pa"][len(run["diag"]["time_s"]) // 3:]
+        p_in = run["diag"]["inlet_pressure_mean_Pa"][len(run["diag"]["time_s"]) // 3:]
         print(f"pressure ({len(ends)} snapshots): p(0) {ends[:, 0].mean():.2f} ± {se[0]:.2f} Pa for an inlet "
-              f"pressure of {p_in.mean():.2f} Pa (mean over the same time), p(front) {ends[:, 1].mean():.2f} "
+              f"pressure of {np.nanmean(p_in):.2f} Pa (mean over the same time), p(front) {ends[:, 1].mean():.2f} "
               f"± {se[1]:.2f} Pa")
     snaps = run["snapshots"][len(run["snapshots"]) // 3:]
     picks = np.unique(np.linspace(0, len(snaps) - 1, max(args.stress_snapshots, 1)).round().astype(int))

@@ -76,7 +76,7 @@ def test_the_channel_budgets_wall_stress_rebuild_on_a_known_friction(monkeypatch
     run = {"attrs": {"spacing_m": DS, "height_m": GAP, "case_solver_h_ratio": 1.8, "shear_rate_min_1_s": 25.0,
                      "shear_rate_max_1_s": 1e5},
            "K_n": (K, N), "kind": a["kind"], "mass": a["mass"], "offset": a["wall_offset"],
-           "diag": {"time_s": np.array([s.t]), "inlet_pressure_Pa": np.array([1.0])}}
+           "diag": {"time_s": np.array([s.t]), "inlet_pressure_mean_Pa": np.array([1.0])}}
     snap = {"x_m": a["x"], "v_m_per_s": a["v"], "rho_kg_per_m3": a["rho"], "time_s": s.t}
     _, u, per_bin, _ = budget.wall_stress(run, snap)
     tau_exact_u = K * ((2 * N + 1) / N * 2 * u / GAP) ** N  # the rebuild's reference, at the flow's U
