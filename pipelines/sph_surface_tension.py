@@ -9,8 +9,12 @@ Continuum surface force (default, sph.surface_force):
    sph/data/csf_calibration.json (not with --quick).
 2. Check: one physical droplet at two particle spacings per dimension, with the fitted
    constants: γ against the target 72.8 mN/m (tolerance 3 %).
-3. Oscillate: a mode-2 perturbed circle (sphere) of water, μ = 5 mPa·s (at 1 mPa·s the
-   staircase surface of the lattice start throws particles off the tips); the period from a
+3. Oscillate: a circle (sphere) of water, μ = 5 mPa·s, in mode 2, started two ways: a
+   "shape" start cut from the lattice with R(θ) = R0 (1 + a cos 2θ) (2D) or R0 (1 + a P2) (3D)
+   (at 1 mPa·s its staircase surface throws particles off the tips), and a "relaxed" start: a
+   ball cut from the lattice relaxed at μ = 0.05 Pa·s for RELAX_CAPILLARY_TIMES capillary
+   times (written to OUT/relaxed_<d>d.h5), then given the mode-2 potential flow of the same
+   amplitude, V = a R ω (sph.scenes.droplet, start_from and mode2_velocity). The period from a
    damped-cosine fit of the deformation D(t) against T = 2π/ω, ω² = 6γ/(ρR³) (2D) or
    8γ/(ρR³) (3D), and the decay time against R²/(4ν) (2D) or R²/(5ν) (3D) (Lamb).
 
@@ -20,6 +24,7 @@ between them through the table (sph/data/surface_tension_calibration.json), osci
 compare with the thesis' ε = S_f P_atm V/(L np) (Eq. 4.6).
 
     python pipelines/sph_surface_tension.py [--quick] [--model csf|pair_potential]
+                                            [--oscillation-only] [--starts shape,relaxed]
                                             [--out results/sph_surface_tension]
 """
 import argparse
@@ -44,16 +49,23 @@ CSF_PLAN = {2: {"calibrate": [(24, DS), (48, DS)], "check": [(32, DS), (50, 1.28
             3: {"calibrate": [(14, DS), (20, DS)], "check": [(16, DS), (20, 1.6e-5)]}}
 CSF_QUICK = {2: {"calibrate": [(24, DS), (36, DS)], "check": [(30, DS)]}}
 #: mode-2 oscillation, (diameter in spacings, spacing)
-OSCILLATION = {2: (30, DS), 3: (16, DS)}
+OSCILLATION = {2: (30, DS), 3: (32, DS)}
+#: how long the "relaxed" oscillation start relaxes its lattice-cut ball, in sqrt(ρR³/γ)
+RELAX_CAPILLARY_TIMES = 5.0
 
 
 def droplet_case(dim, size, spacing=DS, shape="box", viscosity=1e-2, amplitude=0.0, end_time=1e-3,
-                 model="csf", **fluid):
+                 model="csf", start=None, **fluid):
+    """A droplet case; ``start`` = (run.h5, V) starts from that run's last snapshot with the
+    mode-2 velocity V [m/s] instead of the shape perturbation ``amplitude``."""
+    drop = {"shape": shape, "size": size, "mode2_amplitude": amplitude}
+    if start is not None:
+        drop.update(mode2_amplitude=0.0, start_from=str(start[0]), mode2_velocity=start[1])
     return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": end_time,
             "fluid": {"density": RHO, "viscosity": viscosity, **fluid},
             "output": {"snapshot_interval": end_time},
             "solver": {"surface_force": model},
-            "droplet": {"shape": shape, "size": size, "mode2_amplitude": amplitude}}
+            "droplet": drop}
 
 
 def run(data, every=10, csf_calibration=None):
@@ -108,13 +120,38 @@ def damped_cosine_fit(t, d):
     return dict(zip(("offset", "amplitude", "tau", "omega", "phase"), popt)), model(t, *popt)
 
 
+def relaxed_ball(dim, size, spacing, fluid, model, csf_calibration, path):
+    """Relax a lattice-cut ball of diameter ``size`` at μ = 0.05 Pa·s and write the run to
+    ``path``; its wall time [s]."""
+    from sph.case import parse_case
+    from sph.output import RunWriter
+    from sph.simulation import Simulation
+
+    end = RELAX_CAPILLARY_TIMES * math.sqrt(RHO * (size / 2) ** 3 / GAMMA)
+    sim = Simulation(parse_case(droplet_case(dim, size, spacing, "ball", 0.05, 0.0, end, model, **fluid)),
+                     csf_calibration)
+    t0 = time.perf_counter()
+    with RunWriter(path, sim.parameters, sim.case.text, sim.scene.particles()) as w:
+        sim.run(w)
+    return time.perf_counter() - t0
+
+
 def oscillation(dim, across, spacing, fluid, model, periods=4.0, viscosity=1e-3, amplitude=0.1,
-                csf_calibration=None):
-    """Mode-2 oscillation of a perturbed circle/sphere ``across`` spacings wide."""
+                csf_calibration=None, start="shape", out=None):
+    """Mode-2 oscillation of a circle/sphere ``across`` spacings wide, from a shape perturbation
+    of amplitude a (``start="shape"``) or from a relaxed ball given the mode-2 flow V = a R ω
+    (``"relaxed"``, the relaxed run written to ``out``)."""
     size = across * spacing
     omega2 = (6 if dim == 2 else 8) * GAMMA / (RHO * (size / 2) ** 3)
-    data = droplet_case(dim, size, spacing, "ball", viscosity, amplitude,
-                        periods * 2 * math.pi / math.sqrt(omega2), model, **fluid)
+    end = periods * 2 * math.pi / math.sqrt(omega2)
+    relax_wall = 0.0
+    if start == "relaxed":
+        path = Path(out) / f"relaxed_{dim}d.h5"
+        relax_wall = relaxed_ball(dim, size, spacing, fluid, model, csf_calibration, path)
+        data = droplet_case(dim, size, spacing, "ball", viscosity, 0.0, end, model,
+                            start=(path, amplitude * 0.5 * size * math.sqrt(omega2)), **fluid)
+    else:
+        data = droplet_case(dim, size, spacing, "ball", viscosity, amplitude, end, model, **fluid)
     sim, s, wall = run(data, every=5, csf_calibration=csf_calibration)
     t, d = s["time_s"], s["deformation"]
     fit, curve = damped_cosine_fit(t, d)
@@ -124,7 +161,8 @@ def oscillation(dim, across, spacing, fluid, model, periods=4.0, viscosity=1e-3,
     def period(gamma):
         return 2 * math.pi / math.sqrt((6 if dim == 2 else 8) * gamma / (RHO * radius**3))
 
-    return {"dim": dim, "radius_m": radius, "radius_over_spacing": radius / spacing,
+    return {"dim": dim, "start": start, "relax_wall_s": relax_wall,
+            "radius_m": radius, "radius_over_spacing": radius / spacing,
             "n_particles": sim.solver.n_fluid, "period_s": 2 * math.pi / abs(fit["omega"]),
             "period_theory_s": period(GAMMA), "period_theory_laplace_s": period(gamma_laplace),
             "gamma_laplace_N_per_m": gamma_laplace, "decay_time_s": fit["tau"],
@@ -135,18 +173,36 @@ def oscillation(dim, across, spacing, fluid, model, periods=4.0, viscosity=1e-3,
 
 
 def print_oscillation(res):
-    print(f"oscillate {res['dim']}D R/ds={res['radius_over_spacing']:5.2f}: T={res['period_s']*1e3:.4f} ms, "
+    print(f"oscillate {res['dim']}D ({res['start']} start) R/ds={res['radius_over_spacing']:5.2f}: "
+          f"T={res['period_s']*1e3:.4f} ms, "
           f"theory {res['period_theory_s']*1e3:.4f} ms (γ target, "
           f"{100*(res['period_s']/res['period_theory_s']-1):+.1f} %), "
           f"{res['period_theory_laplace_s']*1e3:.4f} ms (γ Laplace {res['gamma_laplace_N_per_m']*1e3:.1f} mN/m); "
           f"decay {res['decay_time_s']*1e3:.3f} ms vs {res['decay_time_theory_s']*1e3:.3f} ms "
           f"({100*(res['decay_time_s']/res['decay_time_theory_s']-1):+.0f} %); offset D∞={res['offset']:.4f}; "
-          f"{res['wall_s']:.0f} s", flush=True)
+          f"{res['n_particles']} particles, {res['wall_s']:.0f} s (+{res['relax_wall_s']:.0f} s relaxing)",
+          flush=True)
+
+
+def oscillations(dim, csf_calibration, args, report):
+    """The mode-2 oscillation of OSCILLATION[dim] from each of ``args.starts``."""
+    across, spacing = OSCILLATION[dim]
+    for start in args.starts:
+        osc = oscillation(dim, across, spacing, {"surface_tension": GAMMA}, "csf", viscosity=5e-3,
+                          csf_calibration=csf_calibration, start=start, out=args.out_dir)
+        report["oscillation"].append(osc)
+        print_oscillation(osc)
 
 
 def csf(args, report):
     from sph import calibration
 
+    if args.oscillation_only:
+        for dim in args.dims:
+            constants, source = calibration.csf_constants(dim, 1.8)
+            print(f"{dim}D: {source}", flush=True)
+            oscillations(dim, constants, args, report)
+        return
     plan = {d: v for d, v in (CSF_QUICK if args.quick else CSF_PLAN).items() if d in args.dims}
     table = calibration.load_table(calibration.CSF_TABLE)  # keeps the dimensions not rerun
     table.update({"description": "continuum surface force (sph.surface_force): γ_raw/γ = K R/(R − ℓ) "
@@ -177,11 +233,7 @@ def csf(args, report):
                   f"(target 72.8, {100*res['error']:+.2f} %), {res['n_particles']} particles, "
                   f"{res['wall_s']:.0f} s", flush=True)
         if not args.quick:
-            across, spacing = OSCILLATION[dim]
-            osc = oscillation(dim, across, spacing, {"surface_tension": GAMMA}, "csf",
-                              viscosity=5e-3, csf_calibration=(k, inset))
-            report["oscillation"].append(osc)
-            print_oscillation(osc)
+            oscillations(dim, (k, inset), args, report)
         table[str(dim)]["1.8"]["checks"] = [
             {"radius_over_spacing": r["radius_over_spacing"], "spacing_m": r["spacing_m"],
              "gamma_measured_N_per_m": r["gamma_N_per_m"], "gamma_target_N_per_m": GAMMA}
@@ -261,13 +313,22 @@ def main(argv=None):
     ap.add_argument("--model", choices=("csf", "pair_potential"), default="csf")
     ap.add_argument("--dims", type=lambda v: [int(d) for d in v.split(",")], default=[2, 3],
                     help="dimensions to calibrate (csf), e.g. 2 or 2,3")
+    ap.add_argument("--oscillation-only", action="store_true",
+                    help="csf: only the mode-2 oscillations, with the stored calibration")
+    ap.add_argument("--starts", type=lambda v: v.split(","), default=["shape", "relaxed"],
+                    help="csf oscillation starts, shape and/or relaxed (default both)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_surface_tension"))
     args = ap.parse_args(argv)
+    if set(args.starts) - {"shape", "relaxed"}:
+        ap.error("--starts takes shape and/or relaxed")
+    if args.oscillation_only and (args.quick or args.model != "csf"):
+        ap.error("--oscillation-only goes with the csf model and without --quick")
     import taichi as ti
 
     ti.init(arch=ti.cpu, default_fp=ti.f64, log_level=ti.WARN)
     out = Path(args.out) / args.model
     out.mkdir(parents=True, exist_ok=True)
+    args.out_dir = out
     report = {"model": args.model, "calibration": [], "check": [], "oscillation": []}
     (csf if args.model == "csf" else pair_potential)(args, report)
     _figures(report, out)
@@ -293,7 +354,7 @@ def _figures(report, out):
     ax[1].axhline(GAMMA * 1e3, color="k", lw=0.5)
     for r in report["oscillation"]:
         s = r["series"]
-        ax[2].plot(s["time_s"], s["deformation"], label=f"{r['dim']}D SPH")
+        ax[2].plot(s["time_s"], s["deformation"], label=f"{r['dim']}D SPH, {r.get('start', 'shape')} start")
         ax[2].plot(s["time_s"], s["fit"], "--", label=f"{r['dim']}D fit")
     ax[2].set(xlabel="t [s]", ylabel="deformation D", title="mode-2 oscillation")
     for a in ax:

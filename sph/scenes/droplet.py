@@ -1,11 +1,19 @@
 """Free droplet (thesis §4.3.1 and §4.3.3): a square/cube relaxing to a circle/sphere under the
-pair-potential cohesion, or a circle/sphere released with a mode-2 shape perturbation.
+pair-potential cohesion, a circle/sphere released with a mode-2 shape perturbation, or a drop
+taken from an earlier run (a relaxed one) and set oscillating by a mode-2 velocity field.
 
 Keys ([droplet] table):
     shape = "box" | "ball"       square/cube of edge ``size``, or circle/sphere of diameter ``size``
     size = 1e-3                  [m]
     mode2_amplitude = 0.0        a in R(θ) = R0 (1 + a cos 2θ) (2D) or R0 (1 + a P2(cos θ)) (3D),
                                  θ measured from the x axis (2D) or the z axis (3D); "ball" only
+    start_from = ""              a droplet run.h5 (path from the working directory): the fluid
+                                 starts at its last snapshot's positions, recentred, at rest
+                                 (``size`` then sets only the box and the velocity scale)
+    mode2_velocity = 0.0         [m/s] V of the mode-2 potential flow given at t = 0, the surface
+                                 velocity at the poles: u = (V/R)(x, −y) (2D) or
+                                 (V/R)(−x/2, −y/2, z) (3D), R the equivalent radius; a
+                                 deformation of amplitude a oscillating at ω needs V ≈ a R ω
 
 Diagnostics (one row per call):
     radius_m                equivalent radius R = (V/π)^½ or (3V/4π)^⅓ of the fluid volume N m/ρ0
@@ -23,7 +31,8 @@ Diagnostics (one row per call):
                             I the second moment of mass about the centre; ∝ a for mode 2
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import taichi as ti
@@ -37,6 +46,8 @@ class DropletParams:
     size: float
     shape: str = "box"
     mode2_amplitude: float = 0.0
+    start_from: str = ""
+    mode2_velocity: float = 0.0
 
     def __post_init__(self):
         if self.shape not in ("box", "ball"):
@@ -47,6 +58,11 @@ class DropletParams:
             raise ValueError("mode2_amplitude needs shape = 'ball'")
         if not -0.5 < self.mode2_amplitude < 0.5:
             raise ValueError("mode2_amplitude must be within (-0.5, 0.5)")
+        if self.start_from and self.mode2_amplitude:
+            raise ValueError("start_from takes the drop's shape from the file: give mode2_velocity, "
+                             "not mode2_amplitude")
+        if self.start_from and not Path(self.start_from).is_file():
+            raise ValueError(f"start_from: no such file: {self.start_from}")
 
 
 def mode2_radius(direction: np.ndarray, r0: float, a: float, dim: int) -> np.ndarray:
@@ -64,8 +80,19 @@ class Droplet(Scene):
     free_surface = True
 
     def particles(self):
+        fluid = self._positions()
+        v = self.params.mode2_velocity
+        if not v:
+            return fluid
+        r = self.equivalent_radius(fluid.n)
+        axes = [1.0, -1.0] if self.dim == 2 else [-0.5, -0.5, 1.0]
+        return replace(fluid, v=fluid.x * (v / r) * np.asarray(axes))
+
+    def _positions(self):
         p, ds, d = self.params, self.spacing, self.dim
         half = 0.5 * p.size
+        if p.start_from:
+            return make_particles(self._relaxed(p.start_from), ParticleType.FLUID, self.mass)
         if p.shape == "box":
             return self.fluid_block([-half] * d, [half] * d)
         a = p.mode2_amplitude
@@ -79,13 +106,31 @@ class Droplet(Scene):
         keep = r <= mode2_radius(direction, r0, a, d)
         return make_particles(x[keep], ParticleType.FLUID, self.mass)
 
+    def _relaxed(self, path) -> np.ndarray:
+        """The fluid positions of ``path``'s last snapshot, centred on the origin."""
+        import h5py
+
+        try:
+            with h5py.File(path, "r") as f:
+                a = f.attrs
+                if a.get("scene") != "droplet" or int(a["dimension"]) != self.dim:
+                    raise ValueError(f"start_from: {path} is not a {self.dim}D droplet run")
+                if not math.isclose(float(a["spacing_m"]), self.spacing, rel_tol=1e-9):
+                    raise ValueError(f"start_from: {path} has spacing {float(a['spacing_m']):.4g} m, "
+                                     f"this case {self.spacing:.4g} m")
+                last = sorted(f["snapshots"])[-1]
+                x = f["snapshots"][last]["x_m"][()].astype(float)
+                x = x[f["particles/kind"][()] == ParticleType.FLUID]
+        except (OSError, KeyError) as exc:
+            raise ValueError(f"start_from: cannot read a droplet snapshot from {path} ({exc})") from None
+        return x - x.mean(axis=0)
+
     def equivalent_radius(self, n_fluid: int) -> float:
         volume = n_fluid * self.mass / self.fluid.density
         return math.sqrt(volume / math.pi) if self.dim == 2 else (3 * volume / (4 * math.pi)) ** (1 / 3)
 
     def calibration_radius(self):
-        n = self.particles().n
-        return self.equivalent_radius(n)
+        return self.equivalent_radius(self._positions().n)
 
     def domain(self):
         reach = 2.0 * self.params.size
