@@ -85,8 +85,9 @@ def plan(quick: bool, spacing: str, only: str | None):
                              height=b, pressure=dp, tube=["2cm:250um"], fluid=WATER, length="4.5mm")))
     if only in (None, "power-law"):
         # quasi-steady from the start (column inertia ρ x dU/dt ≤ 2 % of ΔP from x0 = 1.2 mm on;
-        # from 0.5 mm it is 30 % at first), at 20 µm (15 particles across) to keep it to ~2e5 steps
-        runs.append(("powerlaw_300um_30Pa", "power-law", dict(model="sph2d", spacing="20um", end_position="2.6mm",
+        # from 0.5 mm it is 30 % at first), at 18.75 µm (16 particles across: an even count, no row
+        # on the centre line) to keep it to ~2.3e5 steps
+        runs.append(("powerlaw_300um_30Pa", "power-law", dict(model="sph2d", spacing="18.75um", end_position="2.6mm",
                      start_position="1.2mm", height="300um", pressure="30Pa", tube=[], fluid=POWER_LAW,
                      length="3mm", solver={"shear_rate_min": "25/s", "shear_rate_max": "1e5/s"})))
     if only in (None, "3d"):

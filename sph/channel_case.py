@@ -43,6 +43,7 @@ impossible geometry raise :class:`~sph.case.CaseError` with the file and the key
 """
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import asdict, dataclass
 
@@ -51,6 +52,8 @@ from frontrheo.theory import Channel, Tube
 from frontrheo.units import parse_quantity, ureg
 
 from .case import CaseError
+
+log = logging.getLogger(__name__)
 
 MODELS = ("lumped", "sph2d", "sph3d")
 FRONTS = ("leading-edge", "volume")
@@ -357,5 +360,10 @@ def _check_feasible(case: ChannelCase, source: str) -> None:
         if abs(count - round(count)) > 1e-6:
             raise CaseError(f"{source}: the channel {name} ({getattr(g, name) * 1e6:g} µm) is not a whole number "
                             f"of spacings ({ds * 1e6:g} µm)")
+    if all(round(count) % 2 for count in cells.values()):
+        log.warning("%s: %s particles across the channel: an odd count puts a row of particles on its centre "
+                    "line, where the symmetric fountain flow cannot turn them to either wall and pushes them "
+                    "ahead of the front as a one-particle chain (the leading edge then jumps by 2-3 spacings); "
+                    "an even count avoids it", source, " x ".join(f"{round(c)}" for c in cells.values()))
     if g.length / ds < 20:
         raise CaseError(f"{source}: the channel is only {g.length / ds:.3g} spacings long (need ≥ 20)")

@@ -60,6 +60,21 @@ def test_bad_case_is_a_case_error(change, message):
         parse_case(data, "case")
 
 
+@pytest.mark.parametrize("model, spacing, warned", [
+    ("sph2d", "20um", True),      # 15 across the height: a row on the centre line
+    ("sph2d", "18.75um", False),  # 16
+    ("sph3d", "20um", False),     # 15 x 50: the width's mid-plane holds no row, the centre line none
+    ("sph3d", "60um", True),      # 5 x 17 (a 1.02 mm channel)
+])
+def test_an_odd_particle_count_across_is_warned_of(caplog, model, spacing, warned):
+    data = _case(model=model, spacing=spacing)
+    if spacing == "60um":
+        data["channel"]["width"] = "1.02mm"
+    with caplog.at_level("WARNING", logger="sph.channel_case"):
+        parse_case(data, "case")
+    assert ("centre line" in caplog.text) is warned
+
+
 def test_cli_bad_case_one_line_no_output(tmp_path):
     case = tmp_path / "bad.toml"
     case.write_text((CASES / "water_300um.toml").read_text().replace('height = "300um"', 'height = "301um"'))
