@@ -113,9 +113,13 @@ def damped_cosine_fit(t, d):
     def model(t, off, a, tau, omega, phi):
         return off + a * np.exp(-t / tau) * np.cos(omega * t + phi)
 
-    crossings = t[1:][np.diff(np.sign(d - d[-len(d) // 4:].mean())) != 0]
+    off = d[-len(d) // 4:].mean()
+    crossings = t[1:][np.diff(np.sign(d - off)) != 0]
     omega0 = math.pi / np.mean(np.diff(crossings)) if len(crossings) > 2 else 2 * math.pi / (t[-1] / 3)
-    p0 = (d[-len(d) // 4:].mean(), d[0] - d[-1], t[-1], omega0, 0.0)
+    # the first swing's amplitude and phase: a cosine (shape start) or a sine (velocity start)
+    a0 = float(np.max(np.abs(d - off)))
+    phase0 = math.acos(float(np.clip((d[0] - off) / a0, -1.0, 1.0))) * (-1.0 if d[1] > d[0] else 1.0)
+    p0 = (off, a0, t[-1], omega0, phase0)
     popt, _ = curve_fit(model, t, d, p0=p0, maxfev=20000)
     return dict(zip(("offset", "amplitude", "tau", "omega", "phase"), popt)), model(t, *popt)
 

@@ -1,24 +1,33 @@
-"""Mode-2 oscillation of a 2D water drop under the calibrated CSF (R/ds = 15): the period of
-the deformation D(t) against Lamb's T = 2π sqrt(ρR³/(6γ)) within 5 %, and its decay time
-against R²/(4ν) within 30 % (the truncated kernel at the free surface dissipates less: the
-pipeline measures +20 %)."""
+"""Mode-2 oscillation of a 2D water drop under the calibrated CSF (R/ds = 15), period against
+Lamb's T = 2π sqrt(ρR³/(6γ)) within 5 %, from both starts of pipelines/sph_surface_tension.py:
+
+* the lattice-cut shape R(θ) = R0 (1 + 0.1 cos 2θ): its decay time also within 30 % of
+  R²/(4ν) (the truncated kernel at the free surface dissipates less: the pipeline measures
+  +20 %, helped by the rough lattice-cut surface);
+* a ball relaxed at μ = 0.05 Pa·s, then given the mode-2 potential flow u = (V/R)(x, −y) of the
+  same amplitude (sph.scenes.droplet start_from, mode2_velocity). Its decay is not checked
+  against Lamb's: the Laplacian (Morris) viscous term dissipates μ∫∇u:∇u, half of a potential
+  flow's 2μ∫e:e at a free surface (README), and the pipeline measures 2.3 times Lamb's decay time.
+"""
 import math
 
 import numpy as np
 from scipy.optimize import curve_fit
 
 from sph.case import parse_case
+from sph.output import RunWriter
 from sph.simulation import Simulation
 
 from sph_cases import example_case
 
+RHO, GAMMA, MU = 998.0, 0.0728, 5e-3
+RADIUS0 = 3e-4
+PERIOD = 2 * math.pi * math.sqrt(RHO * RADIUS0**3 / (6 * GAMMA))
 
-def test_csf_mode2_period_and_decay():
-    rho, gamma, mu = 998.0, 0.0728, 5e-3
-    radius0 = 3e-4
-    period = 2 * math.pi * math.sqrt(rho * radius0**3 / (6 * gamma))
-    sim = Simulation(parse_case(example_case("oscillation2d.toml", end_time=3 * period,
-                                             fluid__viscosity=mu)))
+
+def deformation_fit(data):
+    """(fitted period [s], decay time [s], Lamb's period [s], R [m]) of the run of ``data``."""
+    sim = Simulation(parse_case(data))
     solver = sim.solver
     solver.initialise()
     t, d = [], []
@@ -33,9 +42,29 @@ def test_csf_mode2_period_and_decay():
     def model(t, off, a, tau, omega, phi):
         return off + a * np.exp(-t / tau) * np.cos(omega * t + phi)
 
-    (off, a, tau, omega, phi), _ = curve_fit(model, t, d, p0=(0.0, d[0], period, 2 * math.pi / period, 0.0),
-                                             maxfev=20000)
+    phase = 0.0 if abs(d[0]) > 0.5 * np.abs(d).max() else -math.pi / 2  # a cosine or a sine
+    (off, a, tau, omega, phi), _ = curve_fit(model, t, d, maxfev=20000,
+                                             p0=(0.0, np.abs(d).max(), PERIOD, 2 * math.pi / PERIOD, phase))
     radius = sim.scene.radius
-    theory = 2 * math.pi * math.sqrt(rho * radius**3 / (6 * gamma))
-    assert abs(2 * math.pi / abs(omega) / theory - 1) < 0.05
-    assert abs(tau / (radius**2 / (4 * mu / rho)) - 1) < 0.3
+    return 2 * math.pi / abs(omega), tau, 2 * math.pi * math.sqrt(RHO * radius**3 / (6 * GAMMA)), radius
+
+
+def test_csf_mode2_period_and_decay():
+    period, tau, lamb, radius = deformation_fit(example_case("oscillation2d.toml", end_time=3 * PERIOD,
+                                                             fluid__viscosity=MU))
+    assert abs(period / lamb - 1) < 0.05
+    assert abs(tau / (radius**2 / (4 * MU / RHO)) - 1) < 0.3
+
+
+def test_csf_mode2_period_from_a_relaxed_drop(tmp_path):
+    relax = example_case("oscillation2d.toml", end_time=5 * math.sqrt(RHO * RADIUS0**3 / GAMMA),
+                         fluid__viscosity=0.05, droplet__mode2_amplitude=0.0)
+    relax["output"] = {"snapshot_interval": relax["end_time"]}
+    sim = Simulation(parse_case(relax))
+    with RunWriter(tmp_path / "relaxed.h5", sim.parameters, sim.case.text, sim.scene.particles()) as w:
+        sim.run(w)
+    v = 0.1 * RADIUS0 * 2 * math.pi / PERIOD  # the shape start's amplitude a = 0.1: V = a R ω
+    period, _, lamb, _ = deformation_fit(example_case(
+        "oscillation2d.toml", end_time=3 * PERIOD, fluid__viscosity=MU, droplet__mode2_amplitude=0.0,
+        droplet__start_from=str(tmp_path / "relaxed.h5"), droplet__mode2_velocity=v))
+    assert abs(period / lamb - 1) < 0.05
