@@ -3,9 +3,13 @@
     python pipelines/sim_vs_theory.py [--quick] [--out results/sim_vs_theory] [--spacing 15um]
                                       [--only water|power-law|3d]
 
+``--spacing`` is the 300 µm channel's; the 150 µm one keeps the same particle count across its
+height (7.5 µm at the default: at 15 µm the particles' transverse velocity noise there grows
+to the mean flow, README).
+
 Water (η = 1 mPa·s, θ = 70°, tube 2 cm × 250 µm) in 150 and 300 µm × 1 mm channels at
 ΔP = 300, 400, 500 Pa (sph2d), a power-law liquid (K = 0.1 Pa·sⁿ, n = 0.6, γ = 70 mN/m,
-θ = 90°, no tube, 30 Pa, prefilled to 1.2 mm and filled to 2.6 mm, sph2d at 20 µm: viscous,
+θ = 90°, no tube, 30 Pa, prefilled to 1.2 mm and filled to 2.6 mm, sph2d at 18.75 µm: viscous,
 Re 0.6 → 0.1) and the 300 µm / 300 Pa water case on the full cross-section (sph3d, coarse).
 Every SPH case resolves the meniscus' shape (the channel scene's default with γ and θ).
 Each case is run with ``sph run`` (and its ``model = "lumped"`` twin), rendered with
@@ -74,14 +78,18 @@ def case_text(name, model, spacing, end_position, height, pressure, tube, fluid,
 
 def plan(quick: bool, spacing: str, only: str | None):
     """(name, kind, case keys) of every SPH run."""
+    from frontrheo.units import parse_quantity
+
     if quick:
         return [("water_300um_300Pa_quick", "water", dict(model="sph2d", spacing="30um", end_position="1.5mm",
                  height="300um", pressure="300Pa", tube=["6cm:250um"], fluid=WATER, length="2mm"))]
     runs = []
     if only in (None, "water"):
+        ds = parse_quantity(spacing, "length")
         for b in ("150um", "300um"):
+            ds_b = f"{ds * parse_quantity(b, 'length') / 300e-6 * 1e6:.6g}um"  # the same count across
             for dp in ("300Pa", "400Pa", "500Pa"):
-                runs.append((f"water_{b}_{dp}", "water", dict(model="sph2d", spacing=spacing, end_position="4mm",
+                runs.append((f"water_{b}_{dp}", "water", dict(model="sph2d", spacing=ds_b, end_position="4mm",
                              height=b, pressure=dp, tube=["2cm:250um"], fluid=WATER, length="4.5mm")))
     if only in (None, "power-law"):
         # quasi-steady from the start (column inertia ρ x dU/dt ≤ 2 % of ΔP from x0 = 1.2 mm on;
