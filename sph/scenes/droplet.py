@@ -9,7 +9,8 @@ Keys ([droplet] table):
                                  θ measured from the x axis (2D) or the z axis (3D); "ball" only
     start_from = ""              a droplet run.h5 (path from the working directory): the fluid
                                  starts at its last snapshot's positions, recentred, at rest
-                                 (``size`` then sets only the box and the velocity scale)
+                                 (``size`` then sets only the box and the velocity scale,
+                                 and must reach as far as the drop does from its centre)
     mode2_velocity = 0.0         [m/s] V of the mode-2 potential flow given at t = 0, the surface
                                  velocity at the poles: u = (V/R)(x, −y) (2D) or
                                  (V/R)(−x/2, −y/2, z) (3D), R the equivalent radius; a
@@ -123,7 +124,14 @@ class Droplet(Scene):
                 x = x[f["particles/kind"][()] == ParticleType.FLUID]
         except (OSError, KeyError) as exc:
             raise ValueError(f"start_from: cannot read a droplet snapshot from {path} ({exc})") from None
-        return x - x.mean(axis=0)
+        if not len(x):
+            raise ValueError(f"start_from: {path} holds no fluid")
+        x = x - x.mean(axis=0)
+        reach = float(np.abs(x).max())
+        if reach > self.params.size:
+            raise ValueError(f"start_from: the drop of {path} reaches {reach:.4g} m from its centre; "
+                             f"size ({self.params.size:.4g} m) must be at least that")
+        return x
 
     def equivalent_radius(self, n_fluid: int) -> float:
         volume = n_fluid * self.mass / self.fluid.density

@@ -58,6 +58,8 @@ def test_bad_start_files_are_errors(tmp_path):
         scene(fake_run(tmp_path / "b.h5", x, spacing=1.5e-5)).particles()
     with pytest.raises(ValueError, match="not a 2D droplet run"):
         scene(fake_run(tmp_path / "c.h5", x, scene="channel")).particles()
+    with pytest.raises(ValueError, match="size .* must be at least"):
+        scene(fake_run(tmp_path / "e.h5", np.array([[0.0, 0.0], [1e-3, 0.0]]))).particles()
     (tmp_path / "d.h5").write_bytes(b"not hdf5")
     with pytest.raises(ValueError, match="cannot read"):
         scene(tmp_path / "d.h5").particles()
