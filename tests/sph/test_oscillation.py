@@ -3,7 +3,7 @@ Lamb's T = 2π sqrt(ρR³/(6γ)) within 5 %, from both starts of pipelines/sph_s
 
 * the lattice-cut shape R(θ) = R0 (1 + 0.1 cos 2θ): its decay time also within 30 % of
   R²/(4ν) (the truncated kernel at the free surface dissipates less: the pipeline measures
-  +20 %, helped by the rough lattice-cut surface);
+  +21 %, helped by the rough lattice-cut surface);
 * a ball relaxed at μ = 0.05 Pa·s, then given the mode-2 potential flow u = (V/R)(x, −y) of the
   same amplitude (sph.scenes.droplet start_from, mode2_velocity). Its decay is not checked
   against Lamb's: the Laplacian (Morris) viscous term dissipates μ∫∇u:∇u, half of a potential
