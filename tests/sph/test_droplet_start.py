@@ -40,7 +40,8 @@ def test_start_takes_the_last_snapshot_recentred_with_the_mode2_flow(tmp_path, d
     r = s.equivalent_radius(p.n)
     axes = np.array([1.0, -1.0] if dim == 2 else [-0.5, -0.5, 1.0])
     np.testing.assert_allclose(p.v, p.x * axes * 0.2 / r, rtol=1e-12)
-    assert axes.sum() == 0  # ∇·u = 0
+    grad = np.linalg.lstsq(p.x, p.v, rcond=None)[0]  # v = x·G for the linear field
+    assert abs(np.trace(grad)) < 1e-9 * np.abs(grad).max()  # ∇·u = 0
     pole = np.zeros(dim)
     pole[0 if dim == 2 else 2] = r
     assert np.isclose(np.dot(pole * axes * 0.2 / r, pole / r), 0.2)  # the normal speed at the pole is V
