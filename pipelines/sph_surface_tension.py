@@ -18,6 +18,10 @@ Continuum surface force (default, sph.surface_force):
    damped-cosine fit of the deformation D(t) against T = 2π/ω, ω² = 6γ/(ρR³) (2D) or
    8γ/(ρR³) (3D), and the decay time against R²/(4ν) (2D) or R²/(5ν) (3D) (Lamb).
 
+``--raw-scan N,N,…`` only measures the raw ratio γ_raw/γ of relaxed square drops N particles
+wide (the calibration's input, from the EOS and from the virial interior pressure), to see its
+scatter with the packing; nothing is stored.
+
 Pair potential (--model pair_potential, the thesis' model, sph.pair_potential): relax square
 droplets from ε0 = γ ds^(d−1)/K_lattice and measure K = γ ds^(d−1)/ε at each R/ds, check drops
 between them through the table (sph/data/surface_tension_calibration.json), oscillate, and
@@ -25,6 +29,7 @@ compare with the thesis' ε = S_f P_atm V/(L np) (Eq. 4.6).
 
     python pipelines/sph_surface_tension.py [--quick] [--model csf|pair_potential]
                                             [--oscillation-only] [--starts shape,relaxed]
+                                            [--raw-scan 24,28,32,36,40,48] [--dims 2,3]
                                             [--out results/sph_surface_tension]
 """
 import argparse
@@ -95,11 +100,15 @@ def relaxed_laplace(dim, n, spacing, fluid, model, viscosity, relax, csf_calibra
     data = droplet_case(dim, size, spacing, viscosity=viscosity, model=model,
                         end_time=relax * capillary_time(dim, size), **fluid)
     sim, s, wall = run(data, csf_calibration=csf_calibration)
-    tail = s["surface_tension_N_per_m"][int(0.6 * len(s["time_s"])):]
+    last = int(0.6 * len(s["time_s"]))
+    tail = s["surface_tension_N_per_m"][last:]
     ke = s["kinetic_energy_J"]
+    # the same Laplace estimate from the mechanical (virial) interior pressure
+    mechanical = s["interior_pressure_Pa"][last:].mean() / s["interior_sph_pressure_Pa"][last:].mean()
     return sim, {"dim": dim, "n": n, "spacing_m": spacing, "radius_m": sim.scene.radius,
                  "radius_over_spacing": sim.scene.radius / spacing,
                  "gamma_N_per_m": float(tail.mean()), "gamma_std": float(tail.std()),
+                 "gamma_virial_N_per_m": float(tail.mean() * mechanical),
                  "c0_m_per_s": sim.parameters["sound_speed_m_per_s"],
                  "density_error_mean": float(s["density_error_mean"][-1]),
                  "kinetic_energy_end_over_peak": float(ke[-1] / ke.max()),
@@ -198,9 +207,23 @@ def oscillations(dim, csf_calibration, args, report):
         print_oscillation(osc)
 
 
+def raw_scan(args, report):
+    """The raw force's Laplace ratio γ_raw/γ of relaxed square/cube drops args.raw_scan
+    particles wide (ds = 20 µm), from the EOS and the virial interior pressure; nothing stored."""
+    for dim in args.dims:
+        for n in args.raw_scan:
+            _, res = relaxed_laplace(dim, n, DS, {"surface_tension": GAMMA}, "csf", 0.05, 20.0, (1.0, 0.0))
+            report["calibration"].append(res)
+            print(f"raw {dim}D n={n:3d} R/ds={res['radius_over_spacing']:5.2f}: γ_raw/γ = "
+                  f"{res['gamma_N_per_m'] / GAMMA:.4f} ± {res['gamma_std'] / GAMMA:.4f} (EOS pressure), "
+                  f"{res['gamma_virial_N_per_m'] / GAMMA:.4f} (virial), {res['wall_s']:.0f} s", flush=True)
+
+
 def csf(args, report):
     from sph import calibration
 
+    if args.raw_scan:
+        return raw_scan(args, report)
     if args.oscillation_only:
         for dim in args.dims:
             constants, source = calibration.csf_constants(dim, 1.8)
@@ -319,14 +342,17 @@ def main(argv=None):
                     help="dimensions to calibrate (csf), e.g. 2 or 2,3")
     ap.add_argument("--oscillation-only", action="store_true",
                     help="csf: only the mode-2 oscillations, with the stored calibration")
+    ap.add_argument("--raw-scan", type=lambda v: [int(n) for n in v.split(",")], default=[],
+                    help="csf: only the raw Laplace ratio of square drops this many particles wide, "
+                         "e.g. 24,28,32,36,40,48 (nothing stored)")
     ap.add_argument("--starts", type=lambda v: v.split(","), default=["shape", "relaxed"],
                     help="csf oscillation starts, shape and/or relaxed (default both)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_surface_tension"))
     args = ap.parse_args(argv)
     if set(args.starts) - {"shape", "relaxed"}:
         ap.error("--starts takes shape and/or relaxed")
-    if args.oscillation_only and (args.quick or args.model != "csf"):
-        ap.error("--oscillation-only goes with the csf model and without --quick")
+    if (args.oscillation_only or args.raw_scan) and (args.quick or args.model != "csf"):
+        ap.error("--oscillation-only and --raw-scan go with the csf model and without --quick")
     import taichi as ti
 
     ti.init(arch=ti.cpu, default_fp=ti.f64, log_level=ti.WARN)
