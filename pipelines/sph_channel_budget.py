@@ -13,7 +13,7 @@ Three measures of one run file (``sph run`` of a ``scene = "channel"``, ``model 
   pressure); mean and standard error over the snapshots (one snapshot scatters by ±1 Pa: a
   density error of 1e-4 is 2–5 Pa at the shipped sound speeds);
 * the wall shear stress: the solver's viscous force of the channel walls on the fluid,
-  rebuilt from a snapshot in numpy (Adami ghost velocities, the power-law ν from the
+  rebuilt from a snapshot in numpy (the walls' ghost velocities −β v̂, the power-law ν from the
   lattice-corrected SPH shear rate, the harmonic pair viscosity; sph.walls, sph.viscosity; the
   contact line's free slip is not rebuilt, so the bin at the front overstates its stress),
   per 0.2 mm of channel, over the exact slit value τ_w = K ((2n+1)/n · 2U/b)ⁿ for the flow rate

@@ -33,6 +33,7 @@ Diagnostics (one row per call):
 """
 import math
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -93,7 +94,7 @@ class Droplet(Scene):
         p, ds, d = self.params, self.spacing, self.dim
         half = 0.5 * p.size
         if p.start_from:
-            return make_particles(self._relaxed(p.start_from), ParticleType.FLUID, self.mass)
+            return make_particles(self._relaxed.copy(), ParticleType.FLUID, self.mass)
         if p.shape == "box":
             return self.fluid_block([-half] * d, [half] * d)
         a = p.mode2_amplitude
@@ -107,10 +108,13 @@ class Droplet(Scene):
         keep = r <= mode2_radius(direction, r0, a, d)
         return make_particles(x[keep], ParticleType.FLUID, self.mass)
 
-    def _relaxed(self, path) -> np.ndarray:
-        """The fluid positions of ``path``'s last snapshot, centred on the origin."""
+    @cached_property
+    def _relaxed(self) -> np.ndarray:
+        """The fluid positions of the ``start_from`` run's last snapshot, centred on the origin
+        (read once: the solver, the calibration lookup and the run writer all ask)."""
         import h5py
 
+        path = self.params.start_from
         try:
             with h5py.File(path, "r") as f:
                 a = f.attrs
