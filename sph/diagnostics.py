@@ -38,7 +38,8 @@ class Diagnostics:
 
     @ti.func
     def _count(self, i, j, r, r2, n: ti.template()):
-        n[0] += 1.0
+        if self.grid.within_support(r2):
+            n[0] += 1.0
 
     @ti.kernel
     def _reduce(self):

@@ -212,11 +212,21 @@ class CellGrid:
 
     @ti.func
     def for_each_neighbour(self, i, task: ti.template(), ret: ti.template()):
-        """Call ``task(i, j, r_ij, |r_ij|², ret)`` for every j ≠ i with |r_ij| < 2h."""
+        """Call ``task(i, j, r_ij, |r_ij|², ret)`` for every listed j ≠ i: those within the
+        support 2h and the few in the skin beyond it.
+
+        No test of |r_ij| < 2h is made: every task weights its terms by W or ∇W, which are
+        exactly zero beyond 2h (sph.kernels), so the skin pairs add zeros and every sum is
+        the same to the last bit. Skipping them would cost more: whether a listed pair lies
+        in the skin is unpredictable, and the mispredicted branch took 8–10 % of the density
+        and force loops (2D, h = 1.3 ds). A task that counts pairs tests
+        :meth:`within_support`."""
         xi = self.fields.x[i]
         for k in range(self.n_neighbours[i]):
             j = self.neighbours[i, k]
             r = self.separation(xi, self.fields.x[j])
-            r2 = r.dot(r)
-            if r2 < self.support2:
-                task(i, j, r, r2, ret)
+            task(i, j, r, r.dot(r), ret)
+
+    @ti.func
+    def within_support(self, r2):
+        return r2 < self.support2

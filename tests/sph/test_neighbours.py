@@ -46,3 +46,47 @@ def test_overflow_is_reported():
     grid = CellGrid(fields, [0.0, 0.0], [1.0, 1.0], 0.2, (False, False), max_neighbours=10)
     with pytest.raises(OverflowError, match="neighbours"):
         grid.update()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_skin_pairs_add_exact_zeros(dim):
+    """The pair loops visit every listed pair, the skin's too (sph.neighbours): the Taichi
+    kernel and its gradient must be exactly zero beyond the support 2h."""
+    import taichi as ti
+
+    from sph.kernels import WendlandC2
+
+    h = 1.3e-5
+    kernel = WendlandC2(h, dim)
+    r = ti.field(float, 64)
+    out = ti.Vector.field(2, float, 64)
+    r.from_numpy(np.linspace(2.0 + 1e-12, 2.3, 64) * h)
+
+    @ti.kernel
+    def evaluate():
+        for k in range(64):
+            out[k] = ti.Vector([kernel.value(r[k]), kernel.grad_factor(r[k])])
+
+    evaluate()
+    assert np.all(out.to_numpy() == 0.0)
+
+
+def test_lists_hold_skin_pairs_and_the_count_does_not():
+    """With a skin the lists hold pairs beyond 2h; the diagnostics' neighbour count (the one
+    task that is not kernel-weighted) still counts only those within it."""
+    from sph.case import parse_case
+    from sph.simulation import Simulation
+
+    sim = Simulation(parse_case({"scene": "droplet", "dimension": 2, "spacing": 2e-5, "end_time": 1e-3,
+                                 "fluid": {"density": 998.0, "viscosity": 1e-3},
+                                 "output": {"snapshot_interval": 1e-3},
+                                 "droplet": {"shape": "box", "size": 20 * 2e-5}}))
+    s = sim.solver
+    s.initialise()
+    x = s.f.to_numpy("x")["x"]
+    d2 = np.sum((x[:, None, :] - x[None, :, :]) ** 2, axis=-1)
+    np.fill_diagonal(d2, np.inf)
+    within = np.sum(d2 < s.grid.support2, axis=1)
+    listed = s.grid.n_neighbours.to_numpy()[:s.f.n]
+    assert listed.sum() > within.sum()
+    assert sim.sample()["neighbours_mean"] == pytest.approx(within.mean(), rel=1e-12)
