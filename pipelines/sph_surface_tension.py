@@ -4,11 +4,17 @@ Continuum surface force (default, sph.surface_force):
 
 1. Calibrate: relax square (cube) droplets under the raw force, (K, ℓ/ds) = (1, 0), at
    μ = 0.05 Pa·s for 20 capillary times, and take γ_raw = R ΔP (2D) or R ΔP/2 (3D) from the
-   interior EOS pressure (mean of the last 40 % of the run). Fit K and ℓ of
-   γ_raw/γ = K R/(R − ℓ) over the drops (sph.calibration.fit_csf). Written to
+   interior EOS pressure (mean of the last 40 % of the run). Each drop is relaxed in
+   PACKINGS[d] packings: the lattice cut, then the cut with every particle jittered by up to
+   JITTER ds (seeds 1, 2, …; [droplet] jitter, seed). A relaxed drop freezes into a packing,
+   and its Laplace pressure moves with it: a 2D drop's γ_raw scatters by 2–3 % from one packing
+   to the next (R/ds = 13.5: ×1.140, 1.195, 1.218), more than the 3 % target leaves for a single
+   drop; a 3D drop's much larger surface averages its packing within the drop. Fit K and ℓ of
+   γ_raw/γ = K R/(R − ℓ) over the drops' packing means (sph.calibration.fit_csf). Written to
    sph/data/csf_calibration.json (not with --quick).
 2. Check: one physical droplet at two particle spacings per dimension, with the fitted
-   constants: γ against the target 72.8 mN/m (tolerance 3 %).
+   constants, in as many packings: the packing mean of γ against the target 72.8 mN/m
+   (tolerance 3 %), with its standard error and the scatter of single packings.
 3. Oscillate: a circle (sphere) of water, μ = 5 mPa·s, in mode 2, started two ways: a
    "shape" start cut from the lattice with R(θ) = R0 (1 + a cos 2θ) (2D) or R0 (1 + a P2) (3D)
    (at 1 mPa·s its staircase surface throws particles off the tips), and a "relaxed" start: a
@@ -19,8 +25,9 @@ Continuum surface force (default, sph.surface_force):
    8γ/(ρR³) (3D), and the decay time against R²/(4ν) (2D) or R²/(5ν) (3D) (Lamb).
 
 ``--raw-scan N,N,…`` only measures the raw ratio γ_raw/γ of relaxed square drops N particles
-wide (the calibration's input, from the EOS and from the virial interior pressure), to see its
-scatter with the packing; nothing is stored.
+wide (the calibration's input, from the EOS and from the virial interior pressure), in
+``--packings`` packings (default 1, the lattice cut), to see its scatter with the packing;
+nothing is stored. ``--packings P`` also replaces PACKINGS for the calibration and checks.
 
 Pair potential (--model pair_potential, the thesis' model, sph.pair_potential): relax square
 droplets from ε0 = γ ds^(d−1)/K_lattice and measure K = γ ds^(d−1)/ε at each R/ds, check drops
@@ -29,7 +36,8 @@ compare with the thesis' ε = S_f P_atm V/(L np) (Eq. 4.6).
 
     python pipelines/sph_surface_tension.py [--quick] [--model csf|pair_potential]
                                             [--oscillation-only] [--starts shape,relaxed]
-                                            [--raw-scan 24,28,32,36,40,48] [--dims 2,3]
+                                            [--raw-scan 24,28,32,36,40,48] [--packings P]
+                                            [--dims 2,3]
                                             [--out results/sph_surface_tension]
 """
 import argparse
@@ -53,6 +61,11 @@ TOLERANCE = 0.03
 CSF_PLAN = {2: {"calibrate": [(24, DS), (48, DS)], "check": [(32, DS), (50, 1.28e-5)]},
             3: {"calibrate": [(14, DS), (20, DS)], "check": [(16, DS), (20, 1.6e-5)]}}
 CSF_QUICK = {2: {"calibrate": [(24, DS), (36, DS)], "check": [(30, DS)]}}
+#: packings each calibration and check drop is relaxed in (the lattice cut and PACKINGS − 1
+#: jittered cuts), and the jitter [ds]
+PACKINGS = {2: 6, 3: 1}
+PACKINGS_QUICK = 2
+JITTER = 0.1
 #: mode-2 oscillation, (diameter in spacings, spacing)
 OSCILLATION = {2: (30, DS), 3: (32, DS)}
 #: how long the "relaxed" oscillation start relaxes its lattice-cut ball, in sqrt(ρR³/γ)
@@ -60,10 +73,13 @@ RELAX_CAPILLARY_TIMES = 5.0
 
 
 def droplet_case(dim, size, spacing=DS, shape="box", viscosity=1e-2, amplitude=0.0, end_time=1e-3,
-                 model="csf", start=None, **fluid):
+                 model="csf", start=None, packing=0, **fluid):
     """A droplet case; ``start`` = (run.h5, V) starts from that run's last snapshot with the
-    mode-2 velocity V [m/s] instead of the shape perturbation ``amplitude``."""
+    mode-2 velocity V [m/s] instead of the shape perturbation ``amplitude``; ``packing`` k > 0
+    jitters the lattice by JITTER ds with seed k."""
     drop = {"shape": shape, "size": size, "mode2_amplitude": amplitude}
+    if packing:
+        drop.update(jitter=JITTER, seed=packing)
     if start is not None:
         drop.update(mode2_amplitude=0.0, start_from=str(start[0]), mode2_velocity=start[1])
     return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": end_time,
@@ -94,18 +110,19 @@ def capillary_time(dim, size):
     return math.sqrt(RHO * r**3 / GAMMA)
 
 
-def relaxed_laplace(dim, n, spacing, fluid, model, viscosity, relax, csf_calibration=None):
-    """Relax an n-particle-wide square/cube; γ from the last 40 % of the run."""
+def relaxed_laplace(dim, n, spacing, fluid, model, viscosity, relax, csf_calibration=None, packing=0):
+    """Relax an n-particle-wide square/cube (``packing``: see droplet_case); γ from the last
+    40 % of the run."""
     size = n * spacing
     data = droplet_case(dim, size, spacing, viscosity=viscosity, model=model,
-                        end_time=relax * capillary_time(dim, size), **fluid)
+                        end_time=relax * capillary_time(dim, size), packing=packing, **fluid)
     sim, s, wall = run(data, csf_calibration=csf_calibration)
     last = int(0.6 * len(s["time_s"]))
     tail = s["surface_tension_N_per_m"][last:]
     ke = s["kinetic_energy_J"]
     # the same Laplace estimate from the mechanical (virial) interior pressure
     mechanical = s["interior_pressure_Pa"][last:].mean() / s["interior_sph_pressure_Pa"][last:].mean()
-    return sim, {"dim": dim, "n": n, "spacing_m": spacing, "radius_m": sim.scene.radius,
+    return sim, {"dim": dim, "n": n, "packing": packing, "spacing_m": spacing, "radius_m": sim.scene.radius,
                  "radius_over_spacing": sim.scene.radius / spacing,
                  "gamma_N_per_m": float(tail.mean()), "gamma_std": float(tail.std()),
                  "gamma_virial_N_per_m": float(tail.mean() * mechanical),
@@ -207,16 +224,37 @@ def oscillations(dim, csf_calibration, args, report):
         print_oscillation(osc)
 
 
+def csf_laplace(dim, n, spacing, packings, calibration, what, report):
+    """Relax the n-wide drop in ``packings`` packings under the CSF with ``calibration`` (K, ℓ/ds);
+    each run goes to report[what]. Returns the packing statistics of γ/γ_target."""
+    ratios = []
+    for packing in range(packings):
+        _, res = relaxed_laplace(dim, n, spacing, {"surface_tension": GAMMA}, "csf", 0.05, 20.0,
+                                 calibration, packing)
+        report[what].append(res)
+        ratios.append(res["gamma_N_per_m"] / GAMMA)
+        print(f"{what:9s} {dim}D n={n:3d} ds={spacing*1e6:.1f} µm R/ds={res['radius_over_spacing']:5.2f} "
+              f"packing {packing}: γ/γ_target = {ratios[-1]:.4f} ± {res['gamma_std'] / GAMMA:.4f} (EOS), "
+              f"{res['gamma_virial_N_per_m'] / GAMMA:.4f} (virial), KE end/peak "
+              f"{res['kinetic_energy_end_over_peak']:.1e}, {res['n_particles']} particles, "
+              f"{res['steps']} steps, {res['wall_s']:.0f} s", flush=True)
+    ratios = np.array(ratios)
+    std = float(ratios.std(ddof=1)) if packings > 1 else 0.0
+    stats = {"radius_over_spacing": report[what][-1]["radius_over_spacing"], "spacing_m": spacing,
+             "packings": packings, "ratio_mean": float(ratios.mean()), "ratio_std": std,
+             "ratio_sem": std / math.sqrt(packings), "ratios": ratios.tolist()}
+    if packings > 1:
+        print(f"{what:9s} {dim}D n={n:3d} mean of {packings} packings: ×{stats['ratio_mean']:.4f} ± "
+              f"{stats['ratio_sem']:.4f} (standard error; one packing scatters by {std:.4f})", flush=True)
+    return stats
+
+
 def raw_scan(args, report):
     """The raw force's Laplace ratio γ_raw/γ of relaxed square/cube drops args.raw_scan
     particles wide (ds = 20 µm), from the EOS and the virial interior pressure; nothing stored."""
     for dim in args.dims:
         for n in args.raw_scan:
-            _, res = relaxed_laplace(dim, n, DS, {"surface_tension": GAMMA}, "csf", 0.05, 20.0, (1.0, 0.0))
-            report["calibration"].append(res)
-            print(f"raw {dim}D n={n:3d} R/ds={res['radius_over_spacing']:5.2f}: γ_raw/γ = "
-                  f"{res['gamma_N_per_m'] / GAMMA:.4f} ± {res['gamma_std'] / GAMMA:.4f} (EOS pressure), "
-                  f"{res['gamma_virial_N_per_m'] / GAMMA:.4f} (virial), {res['wall_s']:.0f} s", flush=True)
+            csf_laplace(dim, n, DS, args.packings or 1, (1.0, 0.0), "calibration", report)
 
 
 def csf(args, report):
@@ -233,38 +271,33 @@ def csf(args, report):
     plan = {d: v for d, v in (CSF_QUICK if args.quick else CSF_PLAN).items() if d in args.dims}
     table = calibration.load_table(calibration.CSF_TABLE)  # keeps the dimensions not rerun
     table.update({"description": "continuum surface force (sph.surface_force): γ_raw/γ = K R/(R − ℓ) "
-                            "from the Laplace pressure of relaxed square/cube droplets "
-                            "(pipelines/sph_surface_tension.py), h = 1.8 ds"})
+                            "from the Laplace pressure of relaxed square/cube droplets, the mean over "
+                            "packings (pipelines/sph_surface_tension.py), h = 1.8 ds"})
     for dim, sizes in plan.items():
-        raw = []
-        for n, spacing in sizes["calibrate"]:
-            _, res = relaxed_laplace(dim, n, spacing, {"surface_tension": GAMMA}, "csf", 0.05, 20.0, (1.0, 0.0))
-            res["k_raw"] = res["gamma_N_per_m"] / GAMMA
-            raw.append(res)
-            report["calibration"].append(res)
-            print(f"calibrate {dim}D n={n:3d} ds={spacing*1e6:.0f} µm R/ds={res['radius_over_spacing']:5.2f} "
-                  f"γ_raw={res['gamma_N_per_m']*1e3:7.2f}±{res['gamma_std']*1e3:.2f} mN/m "
-                  f"(×{res['k_raw']:.4f}), KE end/peak {res['kinetic_energy_end_over_peak']:.1e}, "
-                  f"{res['n_particles']} particles, {res['steps']} steps, {res['wall_s']:.0f} s", flush=True)
-        k, inset = calibration.fit_csf([r["radius_over_spacing"] for r in raw], [r["k_raw"] for r in raw])
-        table[str(dim)] = {"1.8": {"K": k, "inset_over_spacing": inset,
-                                   "drops": [{"radius_over_spacing": r["radius_over_spacing"],
-                                              "gamma_raw_over_gamma": r["k_raw"]} for r in raw]}}
+        packings = args.packings or (PACKINGS_QUICK if args.quick else PACKINGS[dim])
+        raw = [csf_laplace(dim, n, spacing, packings, (1.0, 0.0), "calibration", report)
+               for n, spacing in sizes["calibrate"]]
+        k, inset = calibration.fit_csf([r["radius_over_spacing"] for r in raw], [r["ratio_mean"] for r in raw])
         print(f"{dim}D: K = {k:.4f}, ℓ = {inset:.3f} ds", flush=True)
+        checks = []
         for n, spacing in sizes["check"]:
-            _, res = relaxed_laplace(dim, n, spacing, {"surface_tension": GAMMA}, "csf", 0.05, 20.0, (k, inset))
-            res["error"] = res["gamma_N_per_m"] / GAMMA - 1
-            report["check"].append(res)
-            print(f"check     {dim}D n={n:3d} ds={spacing*1e6:.0f} µm R/ds={res['radius_over_spacing']:5.2f} "
-                  f"γ={res['gamma_N_per_m']*1e3:7.2f}±{res['gamma_std']*1e3:.2f} mN/m "
-                  f"(target 72.8, {100*res['error']:+.2f} %), {res['n_particles']} particles, "
-                  f"{res['wall_s']:.0f} s", flush=True)
+            c = csf_laplace(dim, n, spacing, packings, (k, inset), "check", report)
+            checks.append(c)
+            print(f"check     {dim}D n={n:3d} ds={spacing*1e6:.1f} µm R/ds={c['radius_over_spacing']:5.2f}: "
+                  f"γ = {c['ratio_mean'] * GAMMA * 1e3:.2f} ± {c['ratio_sem'] * GAMMA * 1e3:.2f} mN/m "
+                  f"(target 72.8, {100 * (c['ratio_mean'] - 1):+.2f} %; single packings "
+                  f"{100 * (min(c['ratios']) - 1):+.1f} … {100 * (max(c['ratios']) - 1):+.1f} %)", flush=True)
         if not args.quick:
             oscillations(dim, (k, inset), args, report)
-        table[str(dim)]["1.8"]["checks"] = [
-            {"radius_over_spacing": r["radius_over_spacing"], "spacing_m": r["spacing_m"],
-             "gamma_measured_N_per_m": r["gamma_N_per_m"], "gamma_target_N_per_m": GAMMA}
-            for r in report["check"] if r["dim"] == dim]
+        table[str(dim)] = {"1.8": {
+            "K": k, "inset_over_spacing": inset, "packings": packings, "jitter_over_spacing": JITTER,
+            "drops": [{"radius_over_spacing": r["radius_over_spacing"], "gamma_raw_over_gamma": r["ratio_mean"],
+                       "packing_std": r["ratio_std"], "packings": r["ratios"]} for r in raw],
+            "checks": [{"radius_over_spacing": c["radius_over_spacing"], "spacing_m": c["spacing_m"],
+                        "gamma_measured_N_per_m": c["ratio_mean"] * GAMMA,
+                        "standard_error_N_per_m": c["ratio_sem"] * GAMMA,
+                        "packings_N_per_m": [r * GAMMA for r in c["ratios"]],
+                        "gamma_target_N_per_m": GAMMA} for c in checks]}}
     table["validated"] = all(abs(c["gamma_measured_N_per_m"] / GAMMA - 1) <= TOLERANCE
                              for d in ("2", "3") if d in table for c in table[d]["1.8"]["checks"])
     if not args.quick:
@@ -345,6 +378,8 @@ def main(argv=None):
     ap.add_argument("--raw-scan", type=lambda v: [int(n) for n in v.split(",")], default=[],
                     help="csf: only the raw Laplace ratio of square drops this many particles wide, "
                          "e.g. 24,28,32,36,40,48 (nothing stored)")
+    ap.add_argument("--packings", type=int, default=None,
+                    help="csf: packings per drop (default: PACKINGS, 1 for --raw-scan)")
     ap.add_argument("--starts", type=lambda v: v.split(","), default=["shape", "relaxed"],
                     help="csf oscillation starts, shape and/or relaxed (default both)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_surface_tension"))
@@ -375,6 +410,8 @@ def _figures(report, out):
 
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
     for r in report["calibration"] + report["check"]:
+        if r.get("packing", 0):
+            continue  # the lattice cut's relaxation stands for its jittered packings
         s = r["series"]
         label = f"{r['dim']}D n={r['n']} ds={r['spacing_m']*1e6:.0f} µm"
         ax[0].semilogy(s["time_s"], s["kinetic_energy_J"], label=label)

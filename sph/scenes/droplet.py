@@ -15,6 +15,10 @@ Keys ([droplet] table):
                                  velocity at the poles: u = (V/R)(x, −y) (2D) or
                                  (V/R)(−x/2, −y/2, z) (3D), R the equivalent radius; a
                                  deformation of amplitude a oscillating at ω needs V ≈ a R ω
+    jitter = 0.0                 each lattice particle displaced by a uniform random offset in
+                                 [−jitter, jitter]·ds along every axis (0 ≤ jitter < 0.5): the
+                                 same drop relaxes into another packing for every ``seed``
+    seed = 0                     the jitter's random seed
 
 Diagnostics (one row per call):
     radius_m                equivalent radius R = (V/π)^½ or (3V/4π)^⅓ of the fluid volume N m/ρ0
@@ -50,6 +54,8 @@ class DropletParams:
     mode2_amplitude: float = 0.0
     start_from: str = ""
     mode2_velocity: float = 0.0
+    jitter: float = 0.0
+    seed: int = 0
 
     def __post_init__(self):
         if self.shape not in ("box", "ball"):
@@ -65,6 +71,12 @@ class DropletParams:
                              "not mode2_amplitude")
         if self.start_from and not Path(self.start_from).is_file():
             raise ValueError(f"start_from: no such file: {self.start_from}")
+        if not 0.0 <= self.jitter < 0.5:
+            raise ValueError("jitter must be within [0, 0.5) (a fraction of the spacing)")
+        if self.jitter and self.start_from:
+            raise ValueError("jitter displaces the lattice; a start_from drop has none")
+        if self.seed < 0:
+            raise ValueError("seed must be non-negative")
 
 
 def mode2_radius(direction: np.ndarray, r0: float, a: float, dim: int) -> np.ndarray:
@@ -91,10 +103,18 @@ class Droplet(Scene):
         return replace(fluid, v=fluid.x * (v / r) * np.asarray(axes))
 
     def _positions(self):
-        p, ds, d = self.params, self.spacing, self.dim
-        half = 0.5 * p.size
+        p = self.params
         if p.start_from:
             return make_particles(self._relaxed.copy(), ParticleType.FLUID, self.mass)
+        fluid = self._lattice_cut()
+        if not p.jitter:
+            return fluid
+        offset = np.random.default_rng(p.seed).uniform(-p.jitter, p.jitter, fluid.x.shape)
+        return replace(fluid, x=fluid.x + offset * self.spacing)
+
+    def _lattice_cut(self):
+        p, ds, d = self.params, self.spacing, self.dim
+        half = 0.5 * p.size
         if p.shape == "box":
             return self.fluid_block([-half] * d, [half] * d)
         a = p.mode2_amplitude
