@@ -5,11 +5,12 @@ Continuum surface force (default, sph.surface_force):
 1. Calibrate: relax square (cube) droplets under the raw force, (K, ℓ/ds) = (1, 0), at
    μ = 0.05 Pa·s for 20 capillary times, and take γ_raw = R ΔP (2D) or R ΔP/2 (3D) from the
    interior EOS pressure (mean of the last 40 % of the run). Each drop is relaxed in
-   PACKINGS[d] packings: the lattice cut, then the cut with every particle jittered by up to
-   JITTER ds (seeds 1, 2, …; [droplet] jitter, seed). A relaxed drop freezes into a packing,
-   and its Laplace pressure moves with it: a 2D drop's γ_raw scatters by 2–3 % from one packing
-   to the next (R/ds = 13.5: ×1.140, 1.195, 1.218), more than the 3 % target leaves for a single
-   drop; a 3D drop's much larger surface averages its packing within the drop. Fit K and ℓ of
+   PACKINGS[d] packings: the lattice cut with every particle jittered by up to JITTER ds
+   (seeds 1, 2, …; [droplet] jitter, seed). The lattice cut itself is mirror-symmetric, and
+   stays so to round-off while it relaxes: it freezes into a symmetric packing whose Laplace
+   pressure is not that of a generic drop (2D, R/ds = 13.5: ×1.140 against 1.195, 1.218, 1.217,
+   1.217, 1.217 for five jittered cuts; R/ds = 27.1: ×1.124 against 1.137–1.138), as the
+   channel's centre-line row is not a generic front (sph.channel_case). Fit K and ℓ of
    γ_raw/γ = K R/(R − ℓ) over the drops' packing means (sph.calibration.fit_csf). Written to
    sph/data/csf_calibration.json (not with --quick).
 2. Check: one physical droplet at two particle spacings per dimension, with the fitted
@@ -26,8 +27,9 @@ Continuum surface force (default, sph.surface_force):
 
 ``--raw-scan N,N,…`` only measures the raw ratio γ_raw/γ of relaxed square drops N particles
 wide (the calibration's input, from the EOS and from the virial interior pressure), in
-``--packings`` packings (default 1, the lattice cut), to see its scatter with the packing;
-nothing is stored. ``--packings P`` also replaces PACKINGS for the calibration and checks.
+``--packings`` jittered packings (default 0: the lattice cut alone), to see its scatter with
+the packing; nothing is stored. ``--packings P`` also replaces PACKINGS for the calibration and
+checks.
 
 Pair potential (--model pair_potential, the thesis' model, sph.pair_potential): relax square
 droplets from ε0 = γ ds^(d−1)/K_lattice and measure K = γ ds^(d−1)/ε at each R/ds, check drops
@@ -61,9 +63,9 @@ TOLERANCE = 0.03
 CSF_PLAN = {2: {"calibrate": [(24, DS), (48, DS)], "check": [(32, DS), (50, 1.28e-5)]},
             3: {"calibrate": [(14, DS), (20, DS)], "check": [(16, DS), (20, 1.6e-5)]}}
 CSF_QUICK = {2: {"calibrate": [(24, DS), (36, DS)], "check": [(30, DS)]}}
-#: packings each calibration and check drop is relaxed in (the lattice cut and PACKINGS − 1
-#: jittered cuts), and the jitter [ds]
-PACKINGS = {2: 6, 3: 1}
+#: packings each calibration and check drop is relaxed in (jittered lattice cuts, seeds 1, 2, …),
+#: and the jitter [ds]
+PACKINGS = {2: 4, 3: 2}
 PACKINGS_QUICK = 2
 JITTER = 0.1
 #: mode-2 oscillation, (diameter in spacings, spacing)
@@ -225,10 +227,11 @@ def oscillations(dim, csf_calibration, args, report):
 
 
 def csf_laplace(dim, n, spacing, packings, calibration, what, report):
-    """Relax the n-wide drop in ``packings`` packings under the CSF with ``calibration`` (K, ℓ/ds);
-    each run goes to report[what]. Returns the packing statistics of γ/γ_target."""
+    """Relax the n-wide drop in ``packings`` jittered packings (seeds 1 … packings; 0: the lattice
+    cut alone) under the CSF with ``calibration`` (K, ℓ/ds); each run goes to report[what].
+    Returns the packing statistics of γ/γ_target."""
     ratios = []
-    for packing in range(packings):
+    for packing in range(1, packings + 1) if packings else [0]:
         _, res = relaxed_laplace(dim, n, spacing, {"surface_tension": GAMMA}, "csf", 0.05, 20.0,
                                  calibration, packing)
         report[what].append(res)
@@ -239,11 +242,11 @@ def csf_laplace(dim, n, spacing, packings, calibration, what, report):
               f"{res['kinetic_energy_end_over_peak']:.1e}, {res['n_particles']} particles, "
               f"{res['steps']} steps, {res['wall_s']:.0f} s", flush=True)
     ratios = np.array(ratios)
-    std = float(ratios.std(ddof=1)) if packings > 1 else 0.0
+    std = float(ratios.std(ddof=1)) if len(ratios) > 1 else 0.0
     stats = {"radius_over_spacing": report[what][-1]["radius_over_spacing"], "spacing_m": spacing,
              "packings": packings, "ratio_mean": float(ratios.mean()), "ratio_std": std,
-             "ratio_sem": std / math.sqrt(packings), "ratios": ratios.tolist()}
-    if packings > 1:
+             "ratio_sem": std / math.sqrt(len(ratios)), "ratios": ratios.tolist()}
+    if len(ratios) > 1:
         print(f"{what:9s} {dim}D n={n:3d} mean of {packings} packings: ×{stats['ratio_mean']:.4f} ± "
               f"{stats['ratio_sem']:.4f} (standard error; one packing scatters by {std:.4f})", flush=True)
     return stats
@@ -254,7 +257,7 @@ def raw_scan(args, report):
     particles wide (ds = 20 µm), from the EOS and the virial interior pressure; nothing stored."""
     for dim in args.dims:
         for n in args.raw_scan:
-            csf_laplace(dim, n, DS, args.packings or 1, (1.0, 0.0), "calibration", report)
+            csf_laplace(dim, n, DS, args.packings or 0, (1.0, 0.0), "calibration", report)
 
 
 def csf(args, report):
@@ -274,7 +277,8 @@ def csf(args, report):
                             "from the Laplace pressure of relaxed square/cube droplets, the mean over "
                             "packings (pipelines/sph_surface_tension.py), h = 1.8 ds"})
     for dim, sizes in plan.items():
-        packings = args.packings or (PACKINGS_QUICK if args.quick else PACKINGS[dim])
+        packings = args.packings if args.packings is not None else \
+            (PACKINGS_QUICK if args.quick else PACKINGS[dim])
         raw = [csf_laplace(dim, n, spacing, packings, (1.0, 0.0), "calibration", report)
                for n, spacing in sizes["calibrate"]]
         k, inset = calibration.fit_csf([r["radius_over_spacing"] for r in raw], [r["ratio_mean"] for r in raw])
@@ -379,7 +383,8 @@ def main(argv=None):
                     help="csf: only the raw Laplace ratio of square drops this many particles wide, "
                          "e.g. 24,28,32,36,40,48 (nothing stored)")
     ap.add_argument("--packings", type=int, default=None,
-                    help="csf: packings per drop (default: PACKINGS, 1 for --raw-scan)")
+                    help="csf: jittered packings per drop (default: PACKINGS; 0 for --raw-scan: "
+                         "the lattice cut alone)")
     ap.add_argument("--starts", type=lambda v: v.split(","), default=["shape", "relaxed"],
                     help="csf oscillation starts, shape and/or relaxed (default both)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_surface_tension"))
@@ -410,8 +415,8 @@ def _figures(report, out):
 
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
     for r in report["calibration"] + report["check"]:
-        if r.get("packing", 0):
-            continue  # the lattice cut's relaxation stands for its jittered packings
+        if r.get("packing", 0) > 1:
+            continue  # the first packing's relaxation stands for the others
         s = r["series"]
         label = f"{r['dim']}D n={r['n']} ds={r['spacing_m']*1e6:.0f} µm"
         ax[0].semilogy(s["time_s"], s["kinetic_energy_J"], label=label)
