@@ -10,7 +10,10 @@ Continuum surface force (default, sph.surface_force):
    stays so to round-off while it relaxes: it freezes into a symmetric packing whose Laplace
    pressure is not that of a generic drop (2D, R/ds = 13.5: ×1.140 against 1.195, 1.218, 1.217,
    1.217, 1.217 for five jittered cuts; R/ds = 27.1: ×1.124 against 1.137–1.138), as the
-   channel's centre-line row is not a generic front (sph.channel_case). Fit K and ℓ of
+   channel's centre-line row is not a generic front (sph.channel_case). In 3D the jittered
+   drops of the calibration's size (R/ds = 8.7) do not settle (kinetic energy 1e-2 of its peak
+   at the end, γ swinging by ±6 % in time), so 3D stays with the lattice cut (PACKINGS[3] = 0),
+   whose checks hold. Fit K and ℓ of
    γ_raw/γ = K R/(R − ℓ) over the drops' packing means (sph.calibration.fit_csf). Written to
    sph/data/csf_calibration.json (not with --quick).
 2. Check: one physical droplet at two particle spacings per dimension, with the fitted
@@ -23,7 +26,8 @@ Continuum surface force (default, sph.surface_force):
    times (written to OUT/relaxed_<d>d.h5), then given the mode-2 potential flow of the same
    amplitude, V = a R ω (sph.scenes.droplet, start_from and mode2_velocity). The period from a
    damped-cosine fit of the deformation D(t) against T = 2π/ω, ω² = 6γ/(ρR³) (2D) or
-   8γ/(ρR³) (3D), and the decay time against R²/(4ν) (2D) or R²/(5ν) (3D) (Lamb).
+   8γ/(ρR³) (3D), and the decay time against R²/(4ν) (2D) or R²/(5ν) (3D) (Lamb). Both starts
+   cut the lattice as the calibration does: jittered (seed 1) in 2D, as is in 3D.
 
 ``--raw-scan N,N,…`` only measures the raw ratio γ_raw/γ of relaxed square drops N particles
 wide (the calibration's input, from the EOS and from the virial interior pressure), in
@@ -65,11 +69,11 @@ CSF_PLAN = {2: {"calibrate": [(24, DS), (48, DS)], "check": [(32, DS), (50, 1.28
 CSF_QUICK = {2: {"calibrate": [(24, DS), (36, DS)], "check": [(30, DS)]}}
 #: packings each calibration and check drop is relaxed in (jittered lattice cuts, seeds 1, 2, …),
 #: and the jitter [ds]
-PACKINGS = {2: 4, 3: 2}
+PACKINGS = {2: 4, 3: 0}
 PACKINGS_QUICK = 2
 JITTER = 0.1
 #: mode-2 oscillation, (diameter in spacings, spacing)
-OSCILLATION = {2: (30, DS), 3: (32, DS)}
+OSCILLATION = {2: (36, DS), 3: (32, DS)}
 #: how long the "relaxed" oscillation start relaxes its lattice-cut ball, in sqrt(ρR³/γ)
 RELAX_CAPILLARY_TIMES = 5.0
 
@@ -152,16 +156,16 @@ def damped_cosine_fit(t, d):
     return dict(zip(("offset", "amplitude", "tau", "omega", "phase"), popt)), model(t, *popt)
 
 
-def relaxed_ball(dim, size, spacing, fluid, model, csf_calibration, path):
-    """Relax a lattice-cut ball of diameter ``size`` at μ = 0.05 Pa·s and write the run to
-    ``path``; its wall time [s]."""
+def relaxed_ball(dim, size, spacing, fluid, model, csf_calibration, path, packing=0):
+    """Relax a lattice-cut ball of diameter ``size`` (``packing``: see droplet_case) at
+    μ = 0.05 Pa·s and write the run to ``path``; its wall time [s]."""
     from sph.case import parse_case
     from sph.output import RunWriter
     from sph.simulation import Simulation
 
     end = RELAX_CAPILLARY_TIMES * math.sqrt(RHO * (size / 2) ** 3 / GAMMA)
-    sim = Simulation(parse_case(droplet_case(dim, size, spacing, "ball", 0.05, 0.0, end, model, **fluid)),
-                     csf_calibration)
+    sim = Simulation(parse_case(droplet_case(dim, size, spacing, "ball", 0.05, 0.0, end, model,
+                                             packing=packing, **fluid)), csf_calibration)
     t0 = time.perf_counter()
     with RunWriter(path, sim.parameters, sim.case.text, sim.scene.particles()) as w:
         sim.run(w)
@@ -169,21 +173,22 @@ def relaxed_ball(dim, size, spacing, fluid, model, csf_calibration, path):
 
 
 def oscillation(dim, across, spacing, fluid, model, periods=4.0, viscosity=1e-3, amplitude=0.1,
-                csf_calibration=None, start="shape", out=None):
+                csf_calibration=None, start="shape", out=None, packing=0):
     """Mode-2 oscillation of a circle/sphere ``across`` spacings wide, from a shape perturbation
     of amplitude a (``start="shape"``) or from a relaxed ball given the mode-2 flow V = a R ω
-    (``"relaxed"``, the relaxed run written to ``out``)."""
+    (``"relaxed"``, the relaxed run written to ``out``); ``packing``: see droplet_case."""
     size = across * spacing
     omega2 = (6 if dim == 2 else 8) * GAMMA / (RHO * (size / 2) ** 3)
     end = periods * 2 * math.pi / math.sqrt(omega2)
     relax_wall = 0.0
     if start == "relaxed":
         path = Path(out) / f"relaxed_{dim}d.h5"
-        relax_wall = relaxed_ball(dim, size, spacing, fluid, model, csf_calibration, path)
+        relax_wall = relaxed_ball(dim, size, spacing, fluid, model, csf_calibration, path, packing)
         data = droplet_case(dim, size, spacing, "ball", viscosity, 0.0, end, model,
                             start=(path, amplitude * 0.5 * size * math.sqrt(omega2)), **fluid)
     else:
-        data = droplet_case(dim, size, spacing, "ball", viscosity, amplitude, end, model, **fluid)
+        data = droplet_case(dim, size, spacing, "ball", viscosity, amplitude, end, model,
+                            packing=packing, **fluid)
     sim, s, wall = run(data, every=5, csf_calibration=csf_calibration)
     t, d = s["time_s"], s["deformation"]
     fit, curve = damped_cosine_fit(t, d)
@@ -221,7 +226,8 @@ def oscillations(dim, csf_calibration, args, report):
     across, spacing = OSCILLATION[dim]
     for start in args.starts:
         osc = oscillation(dim, across, spacing, {"surface_tension": GAMMA}, "csf", viscosity=5e-3,
-                          csf_calibration=csf_calibration, start=start, out=args.out_dir)
+                          csf_calibration=csf_calibration, start=start, out=args.out_dir,
+                          packing=min(PACKINGS[dim], 1))
         report["oscillation"].append(osc)
         print_oscillation(osc)
 

@@ -43,12 +43,15 @@ inverse of that sum over the rows of a flat surface of the cubic lattice, comput
 the kernel (:func:`delta_normalisation`), like the particle mass and the viscous correction.
 
 Calibration (Laplace, thesis §4.2). The outer particles of a relaxed drop sit ℓ inside its
-volume-equivalent radius R (1.14–1.15 ds in 2D at R/ds = 13.5 and 22.5), so the raw force
-sees the curvature of radius R − ℓ, and the relaxed surface layer carries about 1.04 times the
-flat lattice's δ: the raw Laplace γ is K R/(R − ℓ) times the target. sph.calibration.fit_csf
-gets (K, ℓ) from two relaxed drops (pipelines/sph_surface_tension.py), and the force takes them
-out particle by particle: κ → κ/(1 + ℓκ/(d − 1)), the curvature of the surface ℓ further out,
-and S → S/K. Both depend on R/ds only, so a requested γ gives the same force at any spacing.
+volume-equivalent radius R (1.13–1.15 ds in 2D from R/ds = 13.5 to 27), and the raw curvature
+is that of radius R − ℓ: its mean over the surface particles gives κR = 1.093, 1.068, 1.044 at
+R/ds = 13.5, 18, 27, R/(R − 1.14 ds) to 0.1 %. The relaxed surface layer carries about 1.04
+times the flat lattice's δ, and its frozen rows a share of the load (their pressures alternate
+by up to ±40 % from row to row): the raw Laplace γ is K R/(R − ℓ) times the target.
+sph.calibration.fit_csf gets (K, ℓ) from the packing means of two relaxed drops
+(pipelines/sph_surface_tension.py), and the force takes them out particle by particle:
+κ → κ/(1 + ℓκ/(d − 1)), the curvature of the surface ℓ further out, and S → S/K. Both depend
+on R/ds only, so a requested γ gives the same force at any spacing.
 
 Time step: the capillary-wave limit Δt ≤ 0.25 sqrt(ρ0 h³/(2π γ)) (Brackbill et al.).
 """

@@ -1,11 +1,12 @@
 """Square droplets relaxing to circles (thesis §4.3.1, Fig. 4.3), small.
 
 Continuum surface force (the default, sph.surface_force), a 24 × 24 square of water at
-μ = 0.05 Pa·s: it rounds to within 1 % of a disc; after its peak the kinetic energy falls
-monotonically (window means) by four orders of magnitude; the centre of mass stays put; and
-the Laplace pressure gives the requested γ within 3 % through the stored calibration (this drop
-is one of the two it was fitted to; the checks at other sizes are in
-pipelines/sph_surface_tension.py).
+μ = 0.05 Pa·s, its lattice jittered by 0.1 ds (seed 1; the mirror-symmetric cut freezes into a
+packing that is not a generic drop's, pipelines/sph_surface_tension.py): it rounds to within
+1 % of a disc; after its peak the kinetic energy falls monotonically (window means) by four
+orders of magnitude; the centre of mass stays put; and the Laplace pressure gives the requested
+γ within 3 % through the stored calibration (this packing is one of those whose mean it was
+fitted to; the checks at other sizes are in pipelines/sph_surface_tension.py).
 
 Pair potential (the thesis' model): the square rounds and comes to rest, but not monotonically —
 after the first collapse the kinetic energy shows bursts of up to 1e-2 of its peak when the
@@ -59,7 +60,7 @@ def test_csf_square_becomes_a_circle_at_the_laplace_pressure():
     t_cap = math.sqrt(998.0 * (size / math.sqrt(math.pi)) ** 3 / 0.0728)
     sim, rows, round_end, shift = relax(example_case(
         "droplet2d.toml", end_time=12 * t_cap, fluid__viscosity=mu,
-        droplet={"shape": "box", "size": size}))
+        droplet={"shape": "box", "size": size, "jitter": 0.1, "seed": 1}))
     assert round_end < 1.01
     windows = kinetic_energy_windows(rows)
     assert np.all(np.diff(windows) < 0) and windows[-1] < 1e-4 * windows[0]

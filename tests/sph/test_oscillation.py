@@ -1,13 +1,14 @@
-"""Mode-2 oscillation of a 2D water drop under the calibrated CSF (R/ds = 15), period against
-Lamb's T = 2π sqrt(ρR³/(6γ)) within 5 %, from both starts of pipelines/sph_surface_tension.py:
+"""Mode-2 oscillation of a 2D water drop under the calibrated CSF (R/ds = 18, the lattice
+jittered as the calibration's drops are), period against Lamb's T = 2π sqrt(ρR³/(6γ)) within
+5 %, from both starts of pipelines/sph_surface_tension.py:
 
-* the lattice-cut shape R(θ) = R0 (1 + 0.1 cos 2θ): its decay time also within 30 % of
-  R²/(4ν) (the truncated kernel at the free surface dissipates less: the pipeline measures
-  +21 %, helped by the rough lattice-cut surface);
+* the lattice-cut shape R(θ) = R0 (1 + 0.1 cos 2θ);
 * a ball relaxed at μ = 0.05 Pa·s, then given the mode-2 potential flow u = (V/R)(x, −y) of the
-  same amplitude (sph.scenes.droplet start_from, mode2_velocity). Its decay is not checked
-  against Lamb's: the Laplacian (Morris) viscous term dissipates μ∫∇u:∇u, half of a potential
-  flow's 2μ∫e:e at a free surface (README), and the pipeline measures 2.3 times Lamb's decay time.
+  same amplitude (sph.scenes.droplet start_from, mode2_velocity).
+
+The decay time, from both, within 30 % of twice Lamb's R²/(4ν): the Laplacian (Morris) viscous
+term dissipates μ∫∇u:∇u, half of a potential flow's 2μ∫e:e at a free surface (README; the
+pipeline measures 2.01 and 2.03 times Lamb's decay time).
 """
 import math
 
@@ -21,7 +22,7 @@ from sph.simulation import Simulation
 from sph_cases import example_case
 
 RHO, GAMMA, MU = 998.0, 0.0728, 5e-3
-RADIUS0 = 3e-4
+RADIUS0 = 3.6e-4
 PERIOD = 2 * math.pi * math.sqrt(RHO * RADIUS0**3 / (6 * GAMMA))
 
 
@@ -49,14 +50,19 @@ def deformation_fit(data):
     return 2 * math.pi / abs(omega), tau, 2 * math.pi * math.sqrt(RHO * radius**3 / (6 * GAMMA)), radius
 
 
+def twice_lamb_decay(radius):
+    """2 R²/(4ν) [s]: Lamb's decay time under half his dissipation."""
+    return 2 * radius**2 / (4 * MU / RHO)
+
+
 def test_csf_mode2_period_and_decay():
     period, tau, lamb, radius = deformation_fit(example_case("oscillation2d.toml", end_time=3 * PERIOD,
                                                              fluid__viscosity=MU))
     assert abs(period / lamb - 1) < 0.05
-    assert abs(tau / (radius**2 / (4 * MU / RHO)) - 1) < 0.3
+    assert abs(tau / twice_lamb_decay(radius) - 1) < 0.3
 
 
-def test_csf_mode2_period_from_a_relaxed_drop(tmp_path):
+def test_csf_mode2_period_and_decay_from_a_relaxed_drop(tmp_path):
     relax = example_case("oscillation2d.toml", end_time=5 * math.sqrt(RHO * RADIUS0**3 / GAMMA),
                          fluid__viscosity=0.05, droplet__mode2_amplitude=0.0)
     relax["output"] = {"snapshot_interval": relax["end_time"]}
@@ -64,7 +70,8 @@ def test_csf_mode2_period_from_a_relaxed_drop(tmp_path):
     with RunWriter(tmp_path / "relaxed.h5", sim.parameters, sim.case.text, sim.scene.particles()) as w:
         sim.run(w)
     v = 0.1 * RADIUS0 * 2 * math.pi / PERIOD  # the shape start's amplitude a = 0.1: V = a R ω
-    period, _, lamb, _ = deformation_fit(example_case(
+    period, tau, lamb, radius = deformation_fit(example_case(
         "oscillation2d.toml", end_time=3 * PERIOD, fluid__viscosity=MU, droplet__mode2_amplitude=0.0,
-        droplet__start_from=str(tmp_path / "relaxed.h5"), droplet__mode2_velocity=v))
+        droplet__jitter=0.0, droplet__start_from=str(tmp_path / "relaxed.h5"), droplet__mode2_velocity=v))
     assert abs(period / lamb - 1) < 0.05
+    assert abs(tau / twice_lamb_decay(radius) - 1) < 0.3
