@@ -300,7 +300,7 @@ def csf(args, report):
         if not args.quick:
             oscillations(dim, (k, inset), args, report)
         table[str(dim)] = {"1.8": {
-            "K": k, "inset_over_spacing": inset, "packings": packings, "jitter_over_spacing": JITTER,
+            "K": k, "inset_over_spacing": inset, "packings": packings, "jitter_over_spacing": JITTER if packings else 0.0,
             "drops": [{"radius_over_spacing": r["radius_over_spacing"], "gamma_raw_over_gamma": r["ratio_mean"],
                        "packing_std": r["ratio_std"], "packings": r["ratios"]} for r in raw],
             "checks": [{"radius_over_spacing": c["radius_over_spacing"], "spacing_m": c["spacing_m"],
