@@ -216,11 +216,11 @@ class CellGrid:
         support 2h and the few in the skin beyond it.
 
         No test of |r_ij| < 2h is made: every task weights its terms by W or ∇W, which are
-        exactly zero beyond 2h (sph.kernels), so the skin pairs add zeros and every sum is
-        the same to the last bit. Skipping them would cost more: whether a listed pair lies
-        in the skin is unpredictable, and the mispredicted branch took 8–10 % of the density
-        and force loops (2D, h = 1.3 ds). A task that counts pairs tests
-        :meth:`within_support`."""
+        exactly zero beyond 2h (sph.kernels), so the skin pairs add zeros: the sums are the
+        same up to round-off (without the branch the compiler may order them differently).
+        Skipping them would cost more: whether a listed pair lies in the skin is
+        unpredictable, and the mispredicted branch took 5–9 % of the density and force loops
+        (2D, h = 1.3 ds). A task that counts pairs tests :meth:`within_support`."""
         xi = self.fields.x[i]
         for k in range(self.n_neighbours[i]):
             j = self.neighbours[i, k]
