@@ -4,7 +4,8 @@ particles, with the neighbour count, against a SciPy KD-tree step (the thesis' f
 The timed step is the full production step of `sph run` on a droplet scene (square or cube of
 water at rest, pair potential on): kick–drift, counting sort and reorder, neighbour lists,
 summation density + Tait, wall pass, viscosity model, forces (pressure, Lo–Shao viscosity, pair
-potential, anti-clumping), kick and the Δt reductions, including the per-step read-back.
+potential, anti-clumping), kick and the Δt reductions, including the per-step read-back — in one
+kernel launch on most steps (sph.solver), staged where the lists may need a rebuild.
 The baseline does the same physics with numpy on the pairs from scipy.spatial.cKDTree
 (query_pairs), vectorised with np.add.at — already far faster than per-particle Python loops.
 
@@ -64,7 +65,8 @@ def time_sph(dim, n_side, steps, repeats, h_ratio=1.8):
             "cpu_ns_per_particle_step_per_core": best_cpu / os.cpu_count() / solver.n_fluid * 1e9,
             "s_per_step": best, "neighbours": neighbours,
             "neighbours_within_support": float(sim.sample()["neighbours_mean"]),
-            "list_rebuild_fraction": solver.grid.builds / max(solver.steps, 1)}
+            "list_rebuild_fraction": solver.grid.builds / max(solver.steps, 1),
+            "one_launch_fraction": solver.one_launch_steps / max(solver.steps, 1)}
 
 
 def kdtree_step(x, v, a, m, dt, h, dim, rho0, c0, mu, eps, sigma):
@@ -145,7 +147,7 @@ def main(argv=None):
                       f"{r['cpu_ns_per_particle_step_per_core']:.1f} ns), "
                       f"{r['neighbours_within_support']:.1f} neighbours within 2h "
                       f"({r['neighbours']:.1f} listed), lists rebuilt on {100*r['list_rebuild_fraction']:.0f} % "
-                      "of steps", flush=True)
+                      f"of steps, {100*r['one_launch_fraction']:.0f} % of steps in one launch", flush=True)
         n_side = sizes[dim][0] if args.quick else (50 if dim == 2 else 14)
         base = time_kdtree(dim, n_side, 3)
         base.update(code="numpy + scipy cKDTree")

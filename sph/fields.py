@@ -49,8 +49,9 @@ class ParticleFields:
     kind, pid, mass : :class:`~sph.particles.ParticleType`, original index, mass [kg or kg/m]
     rho, p, p_rho2 : density [kg/m³], pressure [Pa], p/ρ² [m⁵/(kg s²)]
     nu : kinematic viscosity [m²/s], per particle (set by the viscosity model each step)
-    v_seen : the velocity a particle shows its neighbours' viscous terms: its own for fluid,
-        the ghost velocity of the no-slip condition for walls [m/s] (set by sph.walls each step)
+    v_seen : the velocity a particle shows its neighbours' viscous terms: its own for fluid
+        (copied by the solver's density loop), the ghost velocity of the no-slip condition for
+        walls (set by sph.walls) [m/s], each step
     surface : h |Σ_j (m_j/ρ0) ∇W_ij|, ≈ 0 in the bulk, O(1) at a free surface
     virial : Σ_j r_ij·F_ij of the pair force [J, or J/m in 2D]
     wall_offset : from a wall particle to the nearest point of its wall's surface [m] (0: unknown;
@@ -97,12 +98,6 @@ class ParticleFields:
         """m_i; a compile-time constant when the masses are uniform, which spares the pair
         loops a load per neighbour."""
         return self.uniform_mass if ti.static(self._uniform) else self.mass[i]
-
-    @ti.func
-    def seen_velocity(self, j):
-        """The velocity particle j shows a neighbour's viscous term: ``v_seen`` (the walls'
-        ghost velocity, the fluid's own, sph.walls) where the scene has walls, else v."""
-        return self.v_seen[j] if ti.static(self.has_walls) else self.v[j]
 
     @ti.kernel
     def _gather(self, order: ti.template()):

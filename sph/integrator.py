@@ -23,6 +23,10 @@ import taichi as ti
 
 from .particles import ParticleType
 
+#: the status slots the drift and the second half kick set (VelocityVerlet.status)
+DRIFT_SLOTS = (3, 4, 6)
+KICK_SLOTS = (0, 1, 2, 5)
+
 
 @ti.data_oriented
 class VelocityVerlet:
@@ -43,83 +47,95 @@ class VelocityVerlet:
         self.periodic = tuple(bool(p) for p in periodic)
         self.x_ref = x_ref
         # 0: max |v|², 1: max |a|², 2: max ν (kick); 3: escaped count, 4: pid of one escaped
-        # particle (drift); 5: count of non-finite velocities (kick); 6: max |x − x_ref|² (drift)
-        self.status = ti.field(float, 7)
+        # particle (drift); 5: count of non-finite velocities (kick); 6: max |x − x_ref|² (drift).
+        # One 0-D field each: Taichi reduces the atomics on a 0-D field in a parallel loop per
+        # thread first (thread-local storage), so that the force loop can kick and reduce per
+        # particle (the same maxima on elements of one 1-D field made the 2D 10 K step 1.5×
+        # slower)
+        self.status = [ti.field(float, ()) for _ in range(7)]
         #: the status as the host reads it: each kernel ends by copying its slots here, which
         #: spares a read-back launch per step
         self.host = np.zeros(7)
-        self.block = 1024
-        self.n_blocks = (self.f.n + self.block - 1) // self.block
 
     def kick_drift(self, dt: float) -> None:
         """First half kick and drift, with the escape count and the largest squared
-        displacement from ``x_ref`` (reduced per block, as in :meth:`kick`)."""
+        displacement from ``x_ref``."""
         self._kick_drift(dt, self.host)
 
     def kick(self, dt: float) -> None:
-        """Second half kick, with the maxima Δt needs (reduced per block of particles, then
-        across blocks, to keep atomics off the per-particle path)."""
+        """Second half kick, with the maxima Δt needs."""
         self._kick(dt, self.host)
+
+    @ti.func
+    def drift_loop(self, dt):
+        """The loop of :meth:`kick_drift` (for a kernel that fuses it with what follows)."""
+        for k in ti.static(DRIFT_SLOTS):
+            self.status[k][None] = 0.0
+        self.status[4][None] = -1.0
+        ti.loop_config(serialize=self.f.serial)
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                v = self.f.v[i] + 0.5 * dt * self.f.a[i]
+                x = self.f.x[i] + dt * v
+                outside = False
+                for a in ti.static(range(self.dim)):
+                    if ti.static(self.periodic[a]):
+                        x[a] = self.lower[a] + (x[a] - self.lower[a]) % self.length[a]
+                    elif x[a] < self.region_lower[a] or x[a] > self.region_upper[a] or x[a] != x[a]:
+                        outside = True
+                if outside:
+                    ti.atomic_add(self.status[3][None], 1.0)
+                    ti.atomic_max(self.status[4][None], ti.cast(self.f.pid[i], float))
+                self.f.v[i] = v
+                self.f.x[i] = x
+                d = x - self.x_ref[i]
+                ti.atomic_max(self.status[6][None], d.dot(d))
+
+    @ti.func
+    def publish(self, host: ti.template(), slots: ti.template()):
+        """Copy the status ``slots`` into the host array."""
+        for k in ti.static(slots):
+            host[k] = self.status[k][None]
 
     @ti.kernel
     def _kick_drift(self, dt: float, host: ti.types.ndarray()):
-        self.status[3] = 0.0
-        self.status[4] = -1.0
-        self.status[6] = 0.0
-        ti.loop_config(serialize=self.f.serial)
-        for b in range(self.n_blocks):
-            moved2_max = 0.0
-            for i in range(b * self.block, ti.min((b + 1) * self.block, self.f.n)):
-                if self.f.kind[i] == ParticleType.FLUID:
-                    v = self.f.v[i] + 0.5 * dt * self.f.a[i]
-                    x = self.f.x[i] + dt * v
-                    outside = False
-                    for a in ti.static(range(self.dim)):
-                        if ti.static(self.periodic[a]):
-                            x[a] = self.lower[a] + (x[a] - self.lower[a]) % self.length[a]
-                        elif x[a] < self.region_lower[a] or x[a] > self.region_upper[a] or x[a] != x[a]:
-                            outside = True
-                    if outside:
-                        ti.atomic_add(self.status[3], 1.0)
-                        ti.atomic_max(self.status[4], ti.cast(self.f.pid[i], float))
-                    self.f.v[i] = v
-                    self.f.x[i] = x
-                    d = x - self.x_ref[i]
-                    moved2_max = ti.max(moved2_max, d.dot(d))
-            ti.atomic_max(self.status[6], moved2_max)
-        for k in ti.static((3, 4, 6)):
-            host[k] = self.status[k]
+        self.drift_loop(dt)
+        self.publish(host, DRIFT_SLOTS)
 
     def moved2(self) -> float:
-        """max |x − x_ref|² over the fluid after the last :meth:`kick_drift` (0 before)."""
+        """max |x − x_ref|² over the fluid after the last drift (0 before)."""
         return float(self.host[6])
+
+    def lists_rebuilt(self) -> None:
+        """``x_ref`` was just set to x: the displacement is zero."""
+        self.host[6] = 0.0
+
+    @ti.func
+    def begin_kick(self):
+        """Zero the status slots of the second half kick."""
+        for k in ti.static(KICK_SLOTS):
+            self.status[k][None] = 0.0
+
+    @ti.func
+    def kick_one(self, i, dt):
+        """Second half kick of fluid particle i, and its share of the status."""
+        v = self.f.v[i] + 0.5 * dt * self.f.a[i]
+        self.f.v[i] = v
+        v2 = v.dot(v)
+        if not v2 < 1e300:
+            ti.atomic_add(self.status[5][None], 1.0)
+        ti.atomic_max(self.status[0][None], v2)
+        ti.atomic_max(self.status[1][None], self.f.a[i].dot(self.f.a[i]))
+        ti.atomic_max(self.status[2][None], self.f.nu[i])
 
     @ti.kernel
     def _kick(self, dt: float, host: ti.types.ndarray()):
-        for k in ti.static((0, 1, 2, 5)):
-            self.status[k] = 0.0
+        self.begin_kick()
         ti.loop_config(serialize=self.f.serial)
-        for b in range(self.n_blocks):
-            v2_max = 0.0
-            a2_max = 0.0
-            nu_max = 0.0
-            bad = 0.0
-            for i in range(b * self.block, ti.min((b + 1) * self.block, self.f.n)):
-                if self.f.kind[i] == ParticleType.FLUID:
-                    v = self.f.v[i] + 0.5 * dt * self.f.a[i]
-                    self.f.v[i] = v
-                    v2 = v.dot(v)
-                    if not v2 < 1e300:
-                        bad += 1.0
-                    v2_max = ti.max(v2_max, v2)
-                    a2_max = ti.max(a2_max, self.f.a[i].dot(self.f.a[i]))
-                    nu_max = ti.max(nu_max, self.f.nu[i])
-            ti.atomic_max(self.status[0], v2_max)
-            ti.atomic_max(self.status[1], a2_max)
-            ti.atomic_max(self.status[2], nu_max)
-            ti.atomic_add(self.status[5], bad)
-        for k in ti.static((0, 1, 2, 5)):
-            host[k] = self.status[k]
+        for i in range(self.f.n):
+            if self.f.kind[i] == ParticleType.FLUID:
+                self.kick_one(i, dt)
+        self.publish(host, KICK_SLOTS)
 
     def time_step(self, h: float, c0: float, cfl: float, status) -> float:
         """Δt of Eq. 2.69 and the acoustic CFL, from ``status`` (:attr:`host` after :meth:`kick`)."""

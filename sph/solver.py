@@ -7,6 +7,15 @@ One step, as :meth:`Solver.step` reads:
     → viscosity model → scene boundary hooks → forces → scene post-force hooks → kick
     → next Δt (Eq. 2.69 + CFL).
 
+Where no stage needs the host in between (no hooks, no CSF, ν set in the density loop: the
+droplet with the pair potential, Poiseuille, hydrostatic), a step is one kernel launch whose
+consecutive loops are kick–drift, density, wall BC and forces, each particle kicked in the force
+loop as soon as its acceleration is known (the viscous terms read the neighbours' velocities
+from ``v_seen``, which the density loop fills). Each launch costs 20–35 µs of Python and the
+first parallel loop of a launch ~50 µs to wake the thread pool, a tenth of a 10 K-particle
+step. The lists are rebuilt only between launches: a step whose drift might make them stale
+(the bound of :meth:`Solver._after_step`) drifts in a launch of its own first.
+
 Density by summation (thesis Eq. 3.2), over fluid and wall particles:
 
     ρ_i = Σ_j m_j W_ij   (self included).
@@ -49,7 +58,7 @@ import taichi as ti
 
 from .eos import TaitEOS
 from .fields import ParticleFields
-from .integrator import VelocityVerlet
+from .integrator import DRIFT_SLOTS, KICK_SLOTS, VelocityVerlet
 from .kernels import WendlandC2, wendland
 from .neighbours import CellGrid
 from .pair_potential import WangPotential, cohesive_pressure
@@ -171,6 +180,11 @@ class Solver:
         self.pressure_hooks = []  # callables run after the EOS, before the wall BC (fluid pressure)
         self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
         self.post_force_hooks = []  # callables run after the forces (scene body forces on a region)
+        #: whether a step is one kernel launch (set by :meth:`initialise`): where no hook, CSF
+        #: or separate viscosity pass needs the host between the stages
+        self.one_launch = False
+        self._lists_may_go_stale = True
+        self.one_launch_steps = 0  # steps taken in one launch (the rest: lists possibly stale)
         self.t = 0.0
         self.steps = 0
         self.dt = 0.0
@@ -186,7 +200,13 @@ class Solver:
     @ti.kernel
     def density_and_pressure(self):
         """Summation density and Tait pressure of the fluid particles, and the surface
-        indicator s_i = h |Σ_j (m_j/ρ0) ∇W_ij| (≈ 0 in the bulk, O(1) at a free surface)."""
+        indicator s_i = h |Σ_j (m_j/ρ0) ∇W_ij| (≈ 0 in the bulk, O(1) at a free surface).
+        Each also shows its neighbours' viscous terms its own velocity (``v_seen``), so that
+        the force loop may kick in place."""
+        self._density_loop()
+
+    @ti.func
+    def _density_loop(self):
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.density_acc(rho=self.f.mass_of(i) * self.kernel.self_value, grad=self.vec(0.0))
@@ -196,6 +216,7 @@ class Solver:
                 self.f.rho[i] = rho
                 self.f.p[i] = p
                 self.f.p_rho2[i] = p / (rho * rho)
+                self.f.v_seen[i] = self.f.v[i]
                 if ti.static(self.viscosity.per_density):
                     self.f.nu[i] = self.viscosity.kinematic(rho)
                 s = self.kernel.h * acc.grad.norm() / self.eos.rho0
@@ -234,7 +255,7 @@ class Solver:
         acc.virial += acc.m * c * r2
         grad_w = gf * r
         acc.visc += laminar_term(mj, acc.nu, self.f.nu[j], acc.rho, self.f.rho[j], r, r2, grad_w,
-                                 acc.v - self.f.seen_velocity(j), self.eta2)
+                                 acc.v - self.f.v_seen[j], self.eta2)
         if ti.static(self.has_csf):
             nj = self.csf.normal[j]
             if nj.norm_sqr() > 0.0:
@@ -246,6 +267,12 @@ class Solver:
     @ti.kernel
     def forces(self):
         """Acceleration of every fluid particle (pressure, viscosity, pair force, gravity)."""
+        self._force_loop(0.0, False)
+
+    @ti.func
+    def _force_loop(self, dt, kick: ti.template()):
+        """The force loop; with ``kick``, each particle's second half kick of ``dt`` as soon
+        as its acceleration is known (it is still in the core's cache)."""
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
@@ -261,15 +288,38 @@ class Solver:
                     a += a_csf
                 self.f.a[i] = a
                 self.f.virial[i] = acc.virial
+                if ti.static(kick):
+                    self.integrator.kick_one(i, dt)
+
+    @ti.kernel
+    def _advance(self, dt: float, drift: ti.template(), host: ti.types.ndarray()):
+        """The one-launch step (:attr:`one_launch`): [kick–drift], density, wall BC, forces
+        and kick, as consecutive loops of one kernel."""
+        if ti.static(drift):
+            self.integrator.drift_loop(dt)
+        self._density_loop()
+        if ti.static(self.f.has_walls):
+            self.walls.apply_loop()
+        self.integrator.begin_kick()
+        self._force_loop(dt, True)
+        if ti.static(drift):
+            self.integrator.publish(host, DRIFT_SLOTS)
+        self.integrator.publish(host, KICK_SLOTS)
 
     # ------------------------------------------------------------------ step
-    def _evaluate(self) -> None:
-        """Everything between the drift and the final kick: the new accelerations."""
+    def _update_lists(self) -> None:
+        """Rebuild the neighbour lists if the drift made them stale."""
         try:
             if self.grid.stale(self.integrator.moved2()):
                 self.grid.update()
+                self.integrator.lists_rebuilt()
         except OverflowError as exc:
             raise SolverError(f"at t = {self.t:.6g} s (step {self.steps}): {exc}") from None
+
+    def _evaluate(self, dt: float) -> None:
+        """Everything after the drift, one launch per stage: the new accelerations, and the
+        second half kick of ``dt``."""
+        self._update_lists()
         self.density_and_pressure()
         if self.has_csf:
             self.csf.smooth_normals()
@@ -286,6 +336,7 @@ class Solver:
             self.csf.remove_net_force()
         for hook in self.post_force_hooks:
             hook(self)
+        self.integrator.kick(dt)
 
     def _check(self, status) -> None:
         if status[5] > 0:
@@ -299,26 +350,43 @@ class Solver:
                 "the fluid leaked through a wall or the run blew up")
 
     def initialise(self) -> None:
-        """Accelerations and the first Δt at t = 0."""
-        self._evaluate()
-        self.integrator.kick(0.0)
-        status = self.integrator.host
-        self._check(status)
-        self.dt = self._time_step(status)
+        """Accelerations and the first Δt at t = 0. The scene's hooks must be attached by
+        now: they decide whether a step is one launch (:attr:`one_launch`)."""
+        self.one_launch = not (self.has_csf or self.pressure_hooks or self.hooks or self.post_force_hooks
+                               or not self.viscosity.per_density)
+        self._evaluate(0.0)
+        self._after_step()
 
     def _time_step(self, status) -> float:
         return min(self.integrator.time_step(self.config.h, self.config.c0, self.config.cfl, status),
                    self.dt_capillary)
 
-    def step(self) -> float:
-        """Advance one step of the current Δt; return the Δt taken."""
-        dt = self.dt
-        self.integrator.kick_drift(dt)
-        self._evaluate()
-        self.integrator.kick(dt)
-        self.t += dt
-        self.steps += 1
+    def _after_step(self) -> None:
+        """Check the status, take the next Δt, and bound the next drift: the lists may go
+        stale in it if max|x − x_build| + Δt (max|v| + ½ Δt max|a|) reaches half the skin
+        (the drift moves a particle by Δt |v + ½ Δt a|)."""
         status = self.integrator.host
         self._check(status)
         self.dt = self._time_step(status)
+        reach = math.sqrt(status[6]) + self.dt * (math.sqrt(status[0]) + 0.5 * self.dt * math.sqrt(status[1]))
+        self._lists_may_go_stale = self.grid.stale(reach * reach)
+
+    def step(self) -> float:
+        """Advance one step of the current Δt; return the Δt taken."""
+        dt = self.dt
+        if self.one_launch and (self.pressure_hooks or self.hooks or self.post_force_hooks):
+            raise RuntimeError("attach the scene's hooks before initialise()")
+        if self.one_launch and not self._lists_may_go_stale:
+            self.one_launch_steps += 1
+            self._advance(dt, True, self.integrator.host)
+        else:
+            self.integrator.kick_drift(dt)
+            if self.one_launch:
+                self._update_lists()
+                self._advance(dt, False, self.integrator.host)
+            else:
+                self._evaluate(dt)
+        self.t += dt
+        self.steps += 1
+        self._after_step()
         return dt

@@ -27,9 +27,9 @@ rest and does not sink into the wall. Walls are fixed here (a_w = 0). A wall par
 fluid neighbours keeps p_w = 0, ρ_w = ρ0.
 
 The velocity the viscous terms take for a neighbour j, ṽ_j for a wall and v_j for fluid, is
-stored for every particle (``v_seen``: the fluid's own velocity copied here), so that the pair
-loops read one field without branching on the particle type. A scene without wall particles
-skips this pass; its pair loops read v (sph.fields ``seen_velocity``).
+stored for every particle (``v_seen``: the ghost velocity here, the fluid's own velocity copied
+by the solver's density loop), so that the pair loops read one field without branching on the
+particle type. A scene without wall particles skips this pass.
 """
 
 import taichi as ti
@@ -67,6 +67,11 @@ class AdamiWalls:
 
     @ti.kernel
     def apply(self):
+        self.apply_loop()
+
+    @ti.func
+    def apply_loop(self):
+        """The loop of :meth:`apply` (for a kernel that fuses it with other stages)."""
         for i in range(self.f.n):
             if self.f.kind[i] != ParticleType.FLUID:
                 acc = self.acc_t(sum_w=0.0, sum_pw=0.0, sum_r_w=self.vec(0.0), sum_rho_r_w=self.vec(0.0),
@@ -94,5 +99,3 @@ class AdamiWalls:
                 self.f.v_seen[i] = v_ghost
                 self.f.ghost_factor[i] = beta
                 self.f.nu[i] = nu
-            else:
-                self.f.v_seen[i] = self.f.v[i]
