@@ -128,13 +128,18 @@ class VelocityVerlet:
         ti.atomic_max(self.status[1][None], self.f.a[i].dot(self.f.a[i]))
         ti.atomic_max(self.status[2][None], self.f.nu[i])
 
-    @ti.kernel
-    def _kick(self, dt: float, host: ti.types.ndarray()):
+    @ti.func
+    def kick_loop(self, dt):
+        """The loop of :meth:`kick` (for a kernel that fuses it with what comes before)."""
         self.begin_kick()
         ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):
             if self.f.kind[i] == ParticleType.FLUID:
                 self.kick_one(i, dt)
+
+    @ti.kernel
+    def _kick(self, dt: float, host: ti.types.ndarray()):
+        self.kick_loop(dt)
         self.publish(host, KICK_SLOTS)
 
     def time_step(self, h: float, c0: float, cfl: float, status) -> float:

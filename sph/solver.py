@@ -7,11 +7,12 @@ One step, as :meth:`Solver.step` reads:
     → viscosity model → scene boundary hooks → forces → scene post-force hooks → kick
     → next Δt (Eq. 2.69 + CFL).
 
-Where no stage needs the host in between (no hooks, no CSF, ν set in the density loop: the
-droplet with the pair potential, Poiseuille, hydrostatic), a step is one kernel launch whose
-consecutive loops are kick–drift, density, wall BC and forces, each particle kicked in the force
-loop as soon as its acceleration is known (the viscous terms read the neighbours' velocities
-from ``v_seen``, which the density loop fills). Each launch costs 20–35 µs of Python and the
+Where no stage needs the host in between (no hooks, ν set in the density loop: the droplets,
+Poiseuille, hydrostatic), a step is one kernel launch whose consecutive loops are kick–drift,
+density, CSF normals, wall BC and forces, each particle kicked in the force loop as soon as its
+acceleration is known (the viscous terms read the neighbours' velocities from ``v_seen``,
+which the density loop fills; with the CSF, whose net force is removed after the force loop, in
+a kick loop of its own). Each launch costs 20–35 µs of Python and the
 first parallel loop of a launch ~50 µs to wake the thread pool, a tenth of a 10 K-particle
 step. The lists are rebuilt only between launches: a step whose drift might make them stale
 (the bound of :meth:`Solver._after_step`) drifts in a launch of its own first.
@@ -180,8 +181,8 @@ class Solver:
         self.pressure_hooks = []  # callables run after the EOS, before the wall BC (fluid pressure)
         self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
         self.post_force_hooks = []  # callables run after the forces (scene body forces on a region)
-        #: whether a step is one kernel launch (set by :meth:`initialise`): where no hook, CSF
-        #: or separate viscosity pass needs the host between the stages
+        #: whether a step is one kernel launch (set by :meth:`initialise`): where no hook or
+        #: separate viscosity pass needs the host between the stages
         self.one_launch = False
         self._lists_may_go_stale = True
         self.one_launch_steps = 0  # steps taken in one launch (the rest: lists possibly stale)
@@ -293,15 +294,22 @@ class Solver:
 
     @ti.kernel
     def _advance(self, dt: float, drift: ti.template(), host: ti.types.ndarray()):
-        """The one-launch step (:attr:`one_launch`): [kick–drift], density, wall BC, forces
-        and kick, as consecutive loops of one kernel."""
+        """The one-launch step (:attr:`one_launch`): [kick–drift], density, [CSF normals],
+        [wall BC], forces and kick, as consecutive loops of one kernel."""
         if ti.static(drift):
             self.integrator.drift_loop(dt)
         self._density_loop()
+        if ti.static(self.has_csf):
+            self.csf.smooth_loop()
         if ti.static(self.f.has_walls):
             self.walls.apply_loop()
-        self.integrator.begin_kick()
-        self._force_loop(dt, True)
+        if ti.static(self.has_csf):  # the net force must go before the kick
+            self._force_loop(dt, False)
+            self.csf.remove_net_loop()
+            self.integrator.kick_loop(dt)
+        else:
+            self.integrator.begin_kick()
+            self._force_loop(dt, True)
         if ti.static(drift):
             self.integrator.publish(host, DRIFT_SLOTS)
         self.integrator.publish(host, KICK_SLOTS)
@@ -352,7 +360,7 @@ class Solver:
     def initialise(self) -> None:
         """Accelerations and the first Δt at t = 0. The scene's hooks must be attached by
         now: they decide whether a step is one launch (:attr:`one_launch`)."""
-        self.one_launch = not (self.has_csf or self.pressure_hooks or self.hooks or self.post_force_hooks
+        self.one_launch = not (self.pressure_hooks or self.hooks or self.post_force_hooks
                                or not self.viscosity.per_density)
         self._evaluate(0.0)
         self._after_step()

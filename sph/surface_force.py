@@ -144,6 +144,11 @@ class SurfaceForce:
     def smooth_normals(self):
         """normal ← the smoothed unit normals of the fluid particles (zero where there is no raw
         normal, and on wall particles, whose slots in ``raw`` are stale after a reorder)."""
+        self.smooth_loop()
+
+    @ti.func
+    def smooth_loop(self):
+        """The loop of :meth:`smooth_normals` (for a kernel that fuses the stages)."""
         for i in range(self.f.n):
             n = ti.Vector([0.0] * self.dim)
             if self.f.kind[i] == ParticleType.FLUID and self.raw[i].norm_sqr() > 0.0:
@@ -173,6 +178,11 @@ class SurfaceForce:
     @ti.kernel
     def remove_net_force(self):
         """Subtract the step's net force, shared by mass among the particles it acts on."""
+        self.remove_net_loop()
+
+    @ti.func
+    def remove_net_loop(self):
+        """The loop of :meth:`remove_net_force` (for a kernel that fuses the stages)."""
         mean = self.net[None] / ti.max(self.carriers[None], 1e-300)
         ti.loop_config(serialize=self.f.serial)
         for i in range(self.f.n):

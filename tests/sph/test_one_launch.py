@@ -11,6 +11,8 @@ DROPLET = {"scene": "droplet", "dimension": 2, "spacing": 2e-5, "end_time": 1.0,
            "fluid": {"density": 998.0, "viscosity": 1e-3, "surface_tension": 0.0728},
            "output": {"snapshot_interval": 1.0}, "droplet": {"shape": "box", "size": 20 * 2e-5},
            "solver": {"h_ratio": 1.3, "surface_force": "pair_potential"}}
+CSF_DROPLET = {**DROPLET, "fluid": {**DROPLET["fluid"], "viscosity": 0.05},
+               "solver": {"surface_force": "csf"}}
 HYDROSTATIC = example_case("hydrostatic2d.toml", hydrostatic__height=5e-4, hydrostatic__width=5e-4)
 
 
@@ -29,8 +31,10 @@ def _run(data, steps, one_launch):
     return s, s.f.to_numpy("x", "v")
 
 
-@pytest.mark.parametrize("data, steps, rebuilds", [(DROPLET, 150, True), (HYDROSTATIC, 60, False)],
-                         ids=["droplet (lists rebuilt)", "hydrostatic (wall BC in the launch)"])
+@pytest.mark.parametrize("data, steps, rebuilds", [(DROPLET, 150, True), (CSF_DROPLET, 150, True),
+                                                   (HYDROSTATIC, 60, False)],
+                         ids=["droplet (lists rebuilt)", "CSF droplet (normals, net force)",
+                              "hydrostatic (wall BC in the launch)"])
 def test_one_launch_step_matches_the_staged_step(data, steps, rebuilds):
     fused, a = _run(data, steps, True)
     staged, b = _run(data, steps, False)
