@@ -2,7 +2,8 @@
 particles, with the neighbour count, against a SciPy KD-tree step (the thesis' first code).
 
 The timed step is the full production step of `sph run` on a droplet scene (square or cube of
-water at rest, pair potential on): kick–drift, counting sort and reorder, neighbour lists,
+water at rest, pair potential on; `--surface-force csf`: the continuum surface force, with its
+normal smoothing and net-force removal, and no baseline): kick–drift, counting sort and reorder, neighbour lists,
 summation density + Tait, wall pass, viscosity model, forces (pressure, Lo–Shao viscosity, pair
 potential, anti-clumping), kick and the Δt reductions, including the per-step read-back — in one
 kernel launch on most steps (sph.solver), staged where the lists may need a rebuild.
@@ -15,7 +16,7 @@ count, and the accuracy each buys is measured by `sph_poiseuille.py --h-ratio` a
 `sph_hydrostatic.py --h-ratio`.
 
     python pipelines/sph_benchmark.py [--quick] [--arch cpu|gpu] [--precision f64|f32]
-                                      [--h-ratio 1.8,1.3]
+                                      [--h-ratio 1.8,1.3] [--surface-force pair_potential|csf]
 
 No GPU is used unless --arch gpu is given (and one is present).
 """
@@ -33,20 +34,20 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
-def droplet_data(dim, n_side, spacing=2e-5, h_ratio=1.8):
+def droplet_data(dim, n_side, spacing=2e-5, h_ratio=1.8, surface_force="pair_potential"):
     return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": 1.0,
             "fluid": {"density": 998.0, "viscosity": 1e-3, "surface_tension": 0.0728},
             "output": {"snapshot_interval": 1.0}, "droplet": {"shape": "box", "size": n_side * spacing},
-            "solver": {"h_ratio": h_ratio, "surface_force": "pair_potential"}}
+            "solver": {"h_ratio": h_ratio, "surface_force": surface_force}}
 
 
-def time_sph(dim, n_side, steps, repeats, h_ratio=1.8):
+def time_sph(dim, n_side, steps, repeats, h_ratio=1.8, surface_force="pair_potential"):
     import taichi as ti
 
     from sph.case import parse_case
     from sph.simulation import Simulation
 
-    sim = Simulation(parse_case(droplet_data(dim, n_side, h_ratio=h_ratio)))
+    sim = Simulation(parse_case(droplet_data(dim, n_side, h_ratio=h_ratio, surface_force=surface_force)))
     solver = sim.solver
     solver.initialise()
     for _ in range(3):  # compile and warm up
@@ -126,6 +127,8 @@ def main(argv=None):
     ap.add_argument("--arch", choices=("cpu", "gpu"), default="cpu")
     ap.add_argument("--precision", choices=("f64", "f32"), default="f64")
     ap.add_argument("--h-ratio", default="1.8,1.3", help="comma-separated h/ds values")
+    ap.add_argument("--surface-force", choices=("pair_potential", "csf"), default="pair_potential",
+                    help="the droplet's surface-tension model (the KD-tree baseline is the pair potential's)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_benchmark.json"))
     args = ap.parse_args(argv)
     from sph.cli import init_taichi
@@ -139,15 +142,17 @@ def main(argv=None):
             for n_side in sizes[dim]:
                 n = n_side**dim
                 steps = max(5, min(50, int(4e6 / n)))
-                r = time_sph(dim, n_side, steps, repeats=5, h_ratio=h_ratio)
-                r.update(code=f"sph ({args.arch}, {args.precision})")
+                r = time_sph(dim, n_side, steps, repeats=5, h_ratio=h_ratio, surface_force=args.surface_force)
+                r.update(code=f"sph ({args.arch}, {args.precision})", surface_force=args.surface_force)
                 rows.append(r)
-                print(f"{dim}D h={h_ratio:g}ds N={r['n']:7d}: {r['ns_per_particle_step']:8.1f} ns/particle/step wall "
+                print(f"{dim}D {args.surface_force} h={h_ratio:g}ds N={r['n']:7d}: {r['ns_per_particle_step']:8.1f} ns/particle/step wall "
                       f"({r['s_per_step']*1e3:.2f} ms/step; CPU time / {os.cpu_count()} cores: "
                       f"{r['cpu_ns_per_particle_step_per_core']:.1f} ns), "
                       f"{r['neighbours_within_support']:.1f} neighbours within 2h "
                       f"({r['neighbours']:.1f} listed), lists rebuilt on {100*r['list_rebuild_fraction']:.0f} % "
                       f"of steps, {100*r['one_launch_fraction']:.0f} % of steps in one launch", flush=True)
+        if args.surface_force != "pair_potential":
+            continue  # the baseline's physics is the pair potential's
         n_side = sizes[dim][0] if args.quick else (50 if dim == 2 else 14)
         base = time_kdtree(dim, n_side, 3)
         base.update(code="numpy + scipy cKDTree")
