@@ -5,8 +5,9 @@ The timed step is the full production step of `sph run` on a droplet scene (squa
 water at rest, pair potential on; `--surface-force csf`: the continuum surface force, with its
 normal smoothing and net-force removal, and no baseline): kick–drift, counting sort and reorder, neighbour lists,
 summation density + Tait, wall pass, viscosity model, forces (pressure, Lo–Shao viscosity, pair
-potential, anti-clumping), kick and the Δt reductions, including the per-step read-back — in one
-kernel launch on most steps (sph.solver), staged where the lists may need a rebuild.
+potential, anti-clumping), kick and the Δt reductions, including the read-back — up to four
+steps per kernel launch, as `sph run` takes them (sph.solver.Solver.advance), a step of its own
+where the lists may need a rebuild.
 The baseline does the same physics with numpy on the pairs from scipy.spatial.cKDTree
 (query_pairs), vectorised with np.add.at — already far faster than per-particle Python loops.
 
@@ -51,23 +52,25 @@ def time_sph(dim, n_side, steps, repeats, h_ratio=1.8, surface_force="pair_poten
     solver = sim.solver
     solver.initialise()
     for _ in range(3):  # compile and warm up
-        solver.step()
+        solver.advance(math.inf)
     best, best_cpu = math.inf, math.inf
     for _ in range(repeats):
         ti.sync()
+        first = solver.steps
         t0, c0 = time.perf_counter(), time.process_time()
-        for _ in range(steps):
-            solver.step()
+        while solver.steps < first + steps:
+            solver.advance(math.inf)
         ti.sync()
-        best = min(best, (time.perf_counter() - t0) / steps)
-        best_cpu = min(best_cpu, (time.process_time() - c0) / steps)
+        taken = solver.steps - first
+        best = min(best, (time.perf_counter() - t0) / taken)
+        best_cpu = min(best_cpu, (time.process_time() - c0) / taken)
     neighbours = float(solver.grid.n_neighbours.to_numpy()[:solver.f.n].mean())
     return {"dim": dim, "n": solver.n_fluid, "h_ratio": h_ratio, "ns_per_particle_step": best / solver.n_fluid * 1e9,
             "cpu_ns_per_particle_step_per_core": best_cpu / os.cpu_count() / solver.n_fluid * 1e9,
             "s_per_step": best, "neighbours": neighbours,
             "neighbours_within_support": float(sim.sample()["neighbours_mean"]),
             "list_rebuild_fraction": solver.grid.builds / max(solver.steps, 1),
-            "one_launch_fraction": solver.one_launch_steps / max(solver.steps, 1)}
+            "steps_per_launch": solver.steps / max(solver.launches, 1)}
 
 
 def kdtree_step(x, v, a, m, dt, h, dim, rho0, c0, mu, eps, sigma):
@@ -150,7 +153,7 @@ def main(argv=None):
                       f"{r['cpu_ns_per_particle_step_per_core']:.1f} ns), "
                       f"{r['neighbours_within_support']:.1f} neighbours within 2h "
                       f"({r['neighbours']:.1f} listed), lists rebuilt on {100*r['list_rebuild_fraction']:.0f} % "
-                      f"of steps, {100*r['one_launch_fraction']:.0f} % of steps in one launch", flush=True)
+                      f"of steps, {r['steps_per_launch']:.2f} steps per launch", flush=True)
         if args.surface_force != "pair_potential":
             continue  # the baseline's physics is the pair potential's
         n_side = sizes[dim][0] if args.quick else (50 if dim == 2 else 14)

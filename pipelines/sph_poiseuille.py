@@ -37,7 +37,7 @@ def run(dim, per_gap, end, h_ratio=1.8):
     errors, profiles, t0 = {}, {}, time.perf_counter()
     for t in [t for t in TIMES if t <= end + 1e-12]:
         while s.t < t - 1e-12:
-            s.step()
+            s.advance(t - 1e-12)
         a = s.f.to_numpy("x", "v", "kind")
         fluid = a["kind"] == ParticleType.FLUID
         y, u = a["x"][fluid, 1], a["v"][fluid, 0]

@@ -58,6 +58,8 @@ class ParticleFields:
         sph.walls)
     ghost_factor : β of a wall particle's ghost velocity ṽ = v_w − β (v̂ − v_w) (set by sph.walls
         each step; a free-slip hook that mirrors ṽ divides by it)
+    stepping : how many particles the loops of a step visit: all n, except in the steps left
+        in a launch of several (sph.solver) once it has stopped, where it is 0
     """
 
     def __init__(self, particles: ParticleSet):
@@ -71,6 +73,7 @@ class ParticleFields:
         self.wall_offset = ti.field(vec, self.n)
         self.kind = ti.field(ti.i32, self.n)
         self.pid = ti.field(ti.i32, self.n)
+        self.stepping = ti.field(ti.i32, ())
         for name in ("mass", "rho", "p", "p_rho2", "nu", "surface", "virial", "ghost_factor"):
             setattr(self, name, ti.field(float, self.n))
         for name in _CARRIED:
@@ -82,6 +85,7 @@ class ParticleFields:
         self.kind.from_numpy(particles.kind.astype(np.int32))
         self.pid.from_numpy(np.arange(self.n, dtype=np.int32))
         self.mass.from_numpy(particles.mass.astype(real))
+        self.stepping[None] = self.n
         self.wall_offset.from_numpy(particles.wall_offset.astype(real))
         masses = np.unique(particles.mass.astype(real))
         #: the mass of every particle if all have the same (every shipped scene), else None

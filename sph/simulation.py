@@ -106,7 +106,7 @@ class Simulation:
     def run(self, writer=None, progress=None) -> None:
         """Integrate to the case's end time; rows and snapshots go to ``writer``
         (sph.output.RunWriter) at the case's cadence and at the end; ``progress(t, dt, steps)``
-        after each step."""
+        after each launch of steps (sph.solver.Solver.advance)."""
         out = self.case.output
         end = self.case.end_time
         solver = self.solver
@@ -127,6 +127,9 @@ class Simulation:
                     last_snap = solver.steps
             if done:
                 break
-            dt = solver.step()
+            t_stop = end * (1 - 1e-12)  # the next time a row, a snapshot or the end is due
+            if writer is not None:
+                t_stop = min(t_stop, next_row - 1e-12 * end, next_snap - 1e-12 * end)
+            solver.advance(t_stop)
             if progress is not None:
-                progress(solver.t, dt, solver.steps)
+                progress(solver.t, solver.last_dt, solver.steps)

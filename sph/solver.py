@@ -8,14 +8,18 @@ One step, as :meth:`Solver.step` reads:
     → next Δt (Eq. 2.69 + CFL).
 
 Where no stage needs the host in between (no hooks, ν set in the density loop: the droplets,
-Poiseuille, hydrostatic), a step is one kernel launch whose consecutive loops are kick–drift,
+Poiseuille, hydrostatic), a step is a run of consecutive loops of one kernel: kick–drift,
 density, CSF normals, wall BC and forces, each particle kicked in the force loop as soon as its
 acceleration is known (the viscous terms read the neighbours' velocities from ``v_seen``,
 which the density loop fills; with the CSF, whose net force is removed after the force loop, in
-a kick loop of its own). Each launch costs 20–35 µs of Python and the
-first parallel loop of a launch ~50 µs to wake the thread pool, a tenth of a 10 K-particle
-step. The lists are rebuilt only between launches: a step whose drift might make them stale
-(the bound of :meth:`Solver._after_step`) drifts in a launch of its own first.
+a kick loop of its own). One launch takes up to :data:`STEPS_PER_LAUNCH` such steps, the next Δt
+computed on the device after each (sph.integrator). It stops early after a step that reaches
+``t_stop`` (the next output) or went wrong (a leak, a non-finite velocity), and right after a
+drift that made the neighbour lists stale; the loops left visit no particle
+(``ParticleFields.stepping``). In the last case the host rebuilds the lists, and the rest of
+that step is a launch of its own. A launch costs 20–35 µs of Python and its first parallel
+loop ~70 µs to wake the thread pool, against ~12 µs for each further loop: a tenth of a
+10 K-particle step when each step was a launch.
 
 Density by summation (thesis Eq. 3.2), over fluid and wall particles:
 
@@ -52,6 +56,7 @@ mechanical pressure of the droplet diagnostics, and the surface indicator h |Σ_
 
 import logging
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +77,12 @@ log = logging.getLogger(__name__)
 
 #: Verlet-list skin, as a fraction of the kernel support (sph.neighbours)
 SKIN = 0.1
+#: the most steps one launch takes (module docstring). 2D drop, 10 K particles, h = 1.3 ds: the
+#: step takes 10–15 % less time than with a launch per step, the same at 3 and at 4, whose
+#: kernel compiles in 1.45 s against 1.0 s (0.26 s for one step); the loops are unrolled
+STEPS_PER_LAUNCH = 3
+#: the integrator's host slots of a launch's record (sph.integrator)
+_TAKEN, _CLOCK, _LAST_DT, _STALE = 8, 9, 10, 11
 
 
 class SolverError(RuntimeError):
@@ -177,18 +188,19 @@ class Solver:
                                 config.mu / config.rho0)
         self.integrator = VelocityVerlet(self.f, config.region_lower, config.region_upper,
                                          config.lower, config.upper, config.periodic,
-                                         self.grid.x_build)
+                                         self.grid.x_build, config.h, config.c0, config.cfl,
+                                         self.dt_capillary)
         self.pressure_hooks = []  # callables run after the EOS, before the wall BC (fluid pressure)
         self.hooks = []  # callables run after the wall BC, before the forces (scene boundaries)
         self.post_force_hooks = []  # callables run after the forces (scene body forces on a region)
-        #: whether a step is one kernel launch (set by :meth:`initialise`): where no hook or
-        #: separate viscosity pass needs the host between the stages
+        #: whether steps run as loops of one kernel launch (set by :meth:`initialise`): where no
+        #: hook or separate viscosity pass needs the host between the stages
         self.one_launch = False
-        self._lists_may_go_stale = True
-        self.one_launch_steps = 0  # steps taken in one launch (the rest: lists possibly stale)
+        self.launches = 0  # kernel launches of one-launch steps
         self.t = 0.0
         self.steps = 0
-        self.dt = 0.0
+        self.dt = 0.0  # the next step's Δt
+        self.last_dt = 0.0  # the last step's
 
     # ------------------------------------------------------------------ stages
     @ti.func
@@ -208,7 +220,7 @@ class Solver:
 
     @ti.func
     def _density_loop(self):
-        for i in range(self.f.n):
+        for i in range(self.f.stepping[None]):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.density_acc(rho=self.f.mass_of(i) * self.kernel.self_value, grad=self.vec(0.0))
                 self.grid.for_each_neighbour(i, self._density_task, acc)
@@ -274,7 +286,7 @@ class Solver:
     def _force_loop(self, dt, kick: ti.template()):
         """The force loop; with ``kick``, each particle's second half kick of ``dt`` as soon
         as its acceleration is known (it is still in the core's cache)."""
-        for i in range(self.f.n):
+        for i in range(self.f.stepping[None]):
             if self.f.kind[i] == ParticleType.FLUID:
                 acc = self.force_acc(a=self.vec(0.0), visc=self.vec(0.0), virial=0.0, v=self.f.v[i], p_rho2=self.f.p_rho2[i],
                             nu=self.f.nu[i], rho=self.f.rho[i], m=self.f.mass_of(i),
@@ -292,12 +304,12 @@ class Solver:
                 if ti.static(kick):
                     self.integrator.kick_one(i, dt)
 
-    @ti.kernel
-    def _advance(self, dt: float, drift: ti.template(), host: ti.types.ndarray()):
-        """The one-launch step (:attr:`one_launch`): [kick–drift], density, [CSF normals],
-        [wall BC], forces and kick, as consecutive loops of one kernel."""
+    @ti.func
+    def _loops_of_a_step(self, dt, drift: ti.template(), host: ti.template()):
+        """[kick–drift], density, [CSF normals], [wall BC], forces and kick, as consecutive loops."""
         if ti.static(drift):
             self.integrator.drift_loop(dt)
+            self._check_the_lists(dt, host)
         self._density_loop()
         if ti.static(self.has_csf):
             self.csf.smooth_loop()
@@ -310,9 +322,47 @@ class Solver:
         else:
             self.integrator.begin_kick()
             self._force_loop(dt, True)
-        if ti.static(drift):
+
+    @ti.func
+    def _check_the_lists(self, dt, host: ti.template()):
+        """After a drift of :meth:`_advance`: if it made the lists stale, stop the launch
+        (``stepping`` = 0) and leave the rest of the step of ``dt`` to the host."""
+        if self.f.stepping[None] > 0 and not self.integrator.displacement2() < self.grid.half_skin2:
             self.integrator.publish(host, DRIFT_SLOTS)
-        self.integrator.publish(host, KICK_SLOTS)
+            host[_STALE] = 1.0
+            host[_LAST_DT] = dt
+            self.f.stepping[None] = 0
+
+    @ti.func
+    def _close_a_step(self, dt, t_stop, drift: ti.template(), host: ti.template()):
+        """After a step of :meth:`_advance` that ran: the next Δt, the status and the clock into
+        ``host``, and stop the launch if t reached ``t_stop`` or the step went wrong (the host
+        reports it). Without ``drift``, the drift's slots are already there (and the
+        displacement zeroed by the rebuild)."""
+        if self.f.stepping[None] > 0:
+            self.integrator.finish_step()
+            if ti.static(drift):
+                self.integrator.publish(host, DRIFT_SLOTS)
+            self.integrator.publish(host, KICK_SLOTS)
+            host[_TAKEN] += 1.0
+            host[_CLOCK] += dt
+            host[_LAST_DT] = dt
+            if host[_CLOCK] >= t_stop or self.integrator.went_wrong():
+                self.f.stepping[None] = 0
+
+    @ti.kernel
+    def _advance(self, dt: float, drift: ti.template(), t_stop: ti.f64, host: ti.types.ndarray()):
+        """With ``drift``, up to STEPS_PER_LAUNCH one-launch steps (:attr:`one_launch`), the
+        first of ``dt``, the next of the Δt the last computed, until the launch stops
+        (:meth:`_check_the_lists`, :meth:`_close_a_step`); without, the rest of a step of ``dt``
+        whose drift made the lists stale, once they are rebuilt."""
+        for k in ti.static(range(STEPS_PER_LAUNCH if drift else 1)):
+            step_dt = dt
+            if ti.static(k > 0):
+                step_dt = self.integrator.status[7][None]
+            self._loops_of_a_step(step_dt, drift, host)
+            self._close_a_step(step_dt, t_stop, drift, host)
+        self.f.stepping[None] = self.f.n
 
     # ------------------------------------------------------------------ step
     def _update_lists(self) -> None:
@@ -365,36 +415,39 @@ class Solver:
         self._evaluate(0.0)
         self._after_step()
 
-    def _time_step(self, status) -> float:
-        return min(self.integrator.time_step(self.config.h, self.config.c0, self.config.cfl, status),
-                   self.dt_capillary)
-
     def _after_step(self) -> None:
-        """Check the status, take the next Δt, and bound the next drift: the lists may go
-        stale in it if max|x − x_build| + Δt (max|v| + ½ Δt max|a|) reaches half the skin
-        (the drift moves a particle by Δt |v + ½ Δt a|)."""
+        """Check the status and take the next Δt from it."""
         status = self.integrator.host
         self._check(status)
-        self.dt = self._time_step(status)
-        reach = math.sqrt(status[6]) + self.dt * (math.sqrt(status[0]) + 0.5 * self.dt * math.sqrt(status[1]))
-        self._lists_may_go_stale = self.grid.stale(reach * reach)
+        self.dt = float(status[7])
+
+    def advance(self, t_stop: float | None = None) -> int:
+        """Take one step, and where steps are one launch (:attr:`one_launch`), more in the same
+        launch while t < ``t_stop`` [s] (None: none), up to STEPS_PER_LAUNCH in all; return the
+        number taken (:attr:`last_dt`: the Δt of the last)."""
+        if self.one_launch and (self.pressure_hooks or self.hooks or self.post_force_hooks):
+            raise RuntimeError("attach the scene's hooks before initialise()")
+        host = self.integrator.host
+        t_stop = self.t if t_stop is None else min(t_stop, sys.float_info.max)  # finite: fast math
+        if self.one_launch:
+            host[_TAKEN], host[_CLOCK], host[_STALE] = 0.0, self.t, 0.0
+            self._advance(self.dt, True, t_stop, host)
+            self.launches += 1
+            if host[_STALE]:  # the launch stopped after a drift: rebuild, and finish that step
+                self._update_lists()
+                self._advance(float(host[_LAST_DT]), False, t_stop, host)
+                self.launches += 1
+            taken, self.t, self.last_dt = int(host[_TAKEN]), float(host[_CLOCK]), float(host[_LAST_DT])
+        else:
+            self.integrator.kick_drift(self.dt)
+            self._evaluate(self.dt)
+            taken, self.last_dt = 1, self.dt
+            self.t += self.dt
+        self.steps += taken
+        self._after_step()
+        return taken
 
     def step(self) -> float:
         """Advance one step of the current Δt; return the Δt taken."""
-        dt = self.dt
-        if self.one_launch and (self.pressure_hooks or self.hooks or self.post_force_hooks):
-            raise RuntimeError("attach the scene's hooks before initialise()")
-        if self.one_launch and not self._lists_may_go_stale:
-            self.one_launch_steps += 1
-            self._advance(dt, True, self.integrator.host)
-        else:
-            self.integrator.kick_drift(dt)
-            if self.one_launch:
-                self._update_lists()
-                self._advance(dt, False, self.integrator.host)
-            else:
-                self._evaluate(dt)
-        self.t += dt
-        self.steps += 1
-        self._after_step()
-        return dt
+        self.advance()
+        return self.last_dt

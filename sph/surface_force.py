@@ -149,7 +149,7 @@ class SurfaceForce:
     @ti.func
     def smooth_loop(self):
         """The loop of :meth:`smooth_normals` (for a kernel that fuses the stages)."""
-        for i in range(self.f.n):
+        for i in range(self.f.stepping[None]):
             n = ti.Vector([0.0] * self.dim)
             if self.f.kind[i] == ParticleType.FLUID and self.raw[i].norm_sqr() > 0.0:
                 n = self.raw[i] * self.f.mass_of(i) * self.kernel.self_value / self.f.rho[i]
@@ -185,7 +185,7 @@ class SurfaceForce:
         """The loop of :meth:`remove_net_force` (for a kernel that fuses the stages)."""
         mean = self.net[None] / ti.max(self.carriers[None], 1e-300)
         ti.loop_config(serialize=self.f.serial)
-        for i in range(self.f.n):
+        for i in range(self.f.stepping[None]):
             if self.normal[i].norm_sqr() > 0.0:
                 self.f.a[i] -= mean
         self.net[None] = ti.Vector([0.0] * self.dim)

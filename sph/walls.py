@@ -72,7 +72,7 @@ class AdamiWalls:
     @ti.func
     def apply_loop(self):
         """The loop of :meth:`apply` (for a kernel that fuses it with other stages)."""
-        for i in range(self.f.n):
+        for i in range(self.f.stepping[None]):
             if self.f.kind[i] != ParticleType.FLUID:
                 acc = self.acc_t(sum_w=0.0, sum_pw=0.0, sum_r_w=self.vec(0.0), sum_rho_r_w=self.vec(0.0),
                                  sum_v_w=self.vec(0.0), sum_nu_w=0.0)
