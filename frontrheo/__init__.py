@@ -13,6 +13,7 @@ Public API::
 Physics lives in :mod:`frontrheo.theory` and :mod:`frontrheo.rheology`; synthetic test
 videos in :mod:`frontrheo.synthetic`.
 """
+import importlib
 from importlib.metadata import PackageNotFoundError, version
 
 try:
@@ -20,13 +21,22 @@ try:
 except PackageNotFoundError:  # running from a source tree without installing
     __version__ = "0+unknown"
 
-from .analysis import Analysis, Rheology, analyze_trace, analyze_video  # noqa: E402
-from .config import Setup, build_setup, resolve_setup  # noqa: E402
-from .errors import FrontrheoError  # noqa: E402
-from .kinematics import FrontTrace  # noqa: E402
-from .output import write_results  # noqa: E402
-from .theory import Channel, Tube  # noqa: E402
+#: the public API and the module each name lives in, imported on first use (PEP 562): a user
+#: of frontrheo.theory alone (the sph package) does not pay the 1.2 s import of the video and
+#: fitting stack (OpenCV, lmfit, pint, dask)
+_API = {"Analysis": "analysis", "Rheology": "analysis", "analyze_trace": "analysis",
+        "analyze_video": "analysis", "Setup": "config", "build_setup": "config",
+        "resolve_setup": "config", "FrontrheoError": "errors", "FrontTrace": "kinematics",
+        "write_results": "output", "Channel": "theory", "Tube": "theory"}
 
-__all__ = ["Analysis", "Rheology", "analyze_trace", "analyze_video", "Setup", "build_setup",
-           "resolve_setup", "FrontrheoError", "FrontTrace", "write_results", "Channel", "Tube",
-           "__version__"]
+__all__ = [*_API, "__version__"]
+
+
+def __getattr__(name):
+    if name in _API:
+        return getattr(importlib.import_module(f".{_API[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_API])
