@@ -19,7 +19,8 @@ count, and the accuracy each buys is measured by `sph_poiseuille.py --h-ratio` a
     python pipelines/sph_benchmark.py [--quick] [--arch cpu|gpu] [--precision f64|f32]
                                       [--h-ratio 1.8,1.3] [--surface-force pair_potential|csf]
 
-No GPU is used unless --arch gpu is given (and one is present).
+No GPU is used unless --arch gpu is given (and one is present); then the sizes are 3D at
+~125 K and ~1 M fluid particles, the KD-tree baseline still on the CPU.
 """
 import argparse
 import json
@@ -136,11 +137,17 @@ def main(argv=None):
     args = ap.parse_args(argv)
     from sph.cli import init_taichi
 
-    init_taichi(args.arch, args.precision)
-    sizes = {2: (50, 100), 3: (14, 22)} if args.quick else {2: (100, 316), 3: (22, 46)}
+    try:
+        init_taichi(args.arch, args.precision)
+    except RuntimeError as exc:  # no CUDA where --arch gpu asks for it
+        sys.exit(f"sph_benchmark: {exc}")
+    if args.arch == "gpu":  # 3D at ~125 K and ~1 M particles (~10 K and ~125 K with --quick)
+        sizes = {3: (22, 50)} if args.quick else {3: (50, 100)}
+    else:
+        sizes = {2: (50, 100), 3: (14, 22)} if args.quick else {2: (100, 316), 3: (22, 46)}
     ratios = [float(v) for v in args.h_ratio.split(",")]
     rows = []
-    for dim in (2, 3):
+    for dim in sizes:
         for h_ratio in ratios:
             for n_side in sizes[dim]:
                 n = n_side**dim

@@ -56,9 +56,12 @@ def init_taichi(arch: str, precision: str, quiet: bool = True) -> None:
     from .threads import pin_pool_workers, thread_ids
 
     before = thread_ids()
+    # on CUDA, Taichi preallocates 1 GB for the fields unless told more: a million particles'
+    # neighbour lists alone take 0.8 GB (3D, h = 1.3 ds) to 2.1 GB (1.8 ds)
+    memory = {} if arch == "cpu" else {"device_memory_fraction": 0.8}
     ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda,
             default_fp=ti.f64 if precision == "f64" else ti.f32,
-            log_level=ti.WARN if quiet else ti.INFO)
+            log_level=ti.WARN if quiet else ti.INFO, **memory)
     if arch == "gpu" and ti.lang.impl.current_cfg().arch != ti.cuda:
         raise RuntimeError("--arch gpu: Taichi could not start CUDA on this machine")
     if arch == "cpu":

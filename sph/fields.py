@@ -16,6 +16,11 @@ _CARRIED = ("x", "v", "a", "kind", "pid", "mass", "wall_offset")
 SERIAL_MAX = 150_000
 
 
+def on_cpu() -> bool:
+    """Whether Taichi runs on a CPU backend (call after ``ti.init``)."""
+    return ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64)
+
+
 def serial_on_cpu(n: int) -> bool:
     """Whether a light loop over ``n`` particles (a few loads and stores each, no neighbours)
     should run serially: on the CPU backend, n ≤ SERIAL_MAX. Taichi hands every parallel loop
@@ -23,7 +28,7 @@ def serial_on_cpu(n: int) -> bool:
     loop's length, more than such a loop's whole work up to ~2e5 particles (a half kick and
     drift: 3 000 particles 122 µs parallel against 19 serial, 10 000 106/26, 100 000 271/213,
     300 000 506/592). Call after ``ti.init``; pair loops stay parallel."""
-    return ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64) and n <= SERIAL_MAX
+    return on_cpu() and n <= SERIAL_MAX
 
 
 @ti.kernel

@@ -16,8 +16,12 @@ and scan are redone only when some particle has moved more than skin/2 since the
 every ~5–10 steps in the shipped scenes — which halves the cost of a step. The displacement from
 the build positions ``x_build`` is measured by the drift (sph.integrator).
 
-Counting is parallel (atomic), the prefix sum and the placement are serial so the order — and
-hence every floating-point sum — is deterministic. Particles outside the grid box are clamped
+Counting is parallel (atomic). On a CPU the prefix sum and the placement are serial so the
+order — and hence every floating-point sum — is deterministic (0.3 ms for 10 K particles). On a
+GPU, where a serial loop is one thread's (~1 µs an iteration: seconds for a million particles),
+the prefix sum is Taichi's parallel one and each particle takes its slot from an atomic cursor
+of its cell: the order within a cell, and so the order of the sums, may change from run to
+run. Particles outside the grid box are clamped
 into the border cells, which keeps the search exact (it only costs extra distance checks);
 leaving the fluid region is detected by :mod:`sph.integrator`.
 """
@@ -25,6 +29,8 @@ import math
 
 import numpy as np
 import taichi as ti
+
+from .fields import on_cpu
 
 
 @ti.data_oriented
@@ -84,6 +90,8 @@ class CellGrid:
         self.overflow = ti.field(ti.i32, ())
         self.x_build = ti.Vector.field(self.dim, float, self.n)
         self.n_rows = (2 * self.reach + 1) ** (self.dim - 1)
+        #: the parallel prefix sum of a GPU (module docstring); None on a CPU
+        self.prefix_sum = None if on_cpu() else ti.algorithms.PrefixSumExecutor(self.n_cells)
 
     # ------------------------------------------------------------------ sorting
     @ti.func
@@ -124,10 +132,32 @@ class CellGrid:
             self.order[self.cursor[c]] = i
             self.cursor[c] += 1
 
+    @ti.kernel
+    def _shift_counts(self):
+        self.start[0] = 0
+        for c in range(self.n_cells):
+            self.start[c + 1] = self.count[c]
+
+    @ti.kernel
+    def _place_in_parallel(self):
+        """The placement after the inclusive prefix sum of start[0:n_cells] (the counts shifted
+        by one), from an atomic cursor per cell."""
+        last = self.n_cells - 1
+        self.start[last + 1] = self.start[last] + self.count[last]
+        for c in range(self.n_cells):
+            self.cursor[c] = self.start[c]
+        for i in range(self.n):
+            self.order[ti.atomic_add(self.cursor[self.cell_of[i]], 1)] = i
+
     def sort(self) -> None:
         """Counting sort by cell and reorder the particle fields accordingly."""
         self._count()
-        self._place()
+        if self.prefix_sum is None:
+            self._place()
+        else:
+            self._shift_counts()
+            self.prefix_sum.run(self.start)
+            self._place_in_parallel()
         self.fields.permute(self.order)
 
     # ------------------------------------------------------------------ search

@@ -17,15 +17,32 @@ def _brute(x, support, length, periodic):
     return [set(np.nonzero(row < support**2)[0]) for row in d2]
 
 
+class _InclusiveScan:
+    """Stands in on the CPU for the GPU's parallel prefix sum (ti.algorithms.PrefixSumExecutor,
+    CUDA and Vulkan only): the same in-place inclusive scan of a field's first ``length``
+    entries."""
+
+    def __init__(self, length):
+        self.length = length
+
+    def run(self, field):
+        a = field.to_numpy()
+        a[:self.length] = np.cumsum(a[:self.length])
+        field.from_numpy(a)
+
+
+@pytest.mark.parametrize("placement", ["serial", "parallel"])
 @pytest.mark.parametrize("dim, periodic", [(2, (False, False)), (2, (True, False)),
                                            (3, (False, False, False)), (3, (True, False, True))])
-def test_lists_match_brute_force(dim, periodic):
+def test_lists_match_brute_force(dim, periodic, placement):
     rng = np.random.default_rng(1)
     length = np.array([1.0, 0.8, 0.6][:dim])
     x = rng.uniform(0, 1, (600 if dim == 2 else 900, dim)) * length
     fields = ParticleFields(make_particles(x, ParticleType.FLUID, 1.0))
     support = 0.11
     grid = CellGrid(fields, [0.0] * dim, length, support, periodic, max_neighbours=200)
+    if placement == "parallel":  # the GPU's way: parallel prefix sum and atomic cursors
+        grid.prefix_sum = _InclusiveScan(grid.n_cells)
     grid.update()
     pid = fields.pid.to_numpy()
     counts = grid.n_neighbours.to_numpy()
