@@ -5,9 +5,9 @@ The timed step is the full production step of `sph run` on a droplet scene (squa
 water at rest, pair potential on; `--surface-force csf`: the continuum surface force, with its
 normal smoothing and net-force removal, and no baseline): kick–drift, counting sort and reorder, neighbour lists,
 summation density + Tait, wall pass, viscosity model, forces (pressure, Lo–Shao viscosity, pair
-potential, anti-clumping), kick and the Δt reductions, including the read-back — up to four
-steps per kernel launch, as `sph run` takes them (sph.solver.Solver.advance), a step of its own
-where the lists may need a rebuild.
+potential, anti-clumping), kick and the Δt reductions, including the read-back — up to three
+steps per kernel launch, as `sph run` takes them (sph.solver.Solver.advance), and a launch of
+its own for the rest of a step whose drift made the lists stale.
 The baseline does the same physics with numpy on the pairs from scipy.spatial.cKDTree
 (query_pairs), vectorised with np.add.at — already far faster than per-particle Python loops.
 

@@ -18,10 +18,10 @@ the build positions ``x_build`` is measured by the drift (sph.integrator).
 
 Counting is parallel (atomic). On a CPU the prefix sum and the placement are serial so the
 order — and hence every floating-point sum — is deterministic (0.3 ms for 10 K particles). On a
-GPU, where a serial loop is one thread's (~1 µs an iteration: seconds for a million particles),
-the prefix sum is Taichi's parallel one and each particle takes its slot from an atomic cursor
-of its cell: the order within a cell, and so the order of the sums, may change from run to
-run. Particles outside the grid box are clamped
+GPU a serial loop is one thread's, a round trip to global memory per iteration, so there the
+prefix sum is Taichi's parallel one and each particle takes its slot from an atomic cursor of
+its cell: the order within a cell, and so the order of the sums, may change from run to run.
+Particles outside the grid box are clamped
 into the border cells, which keeps the search exact (it only costs extra distance checks);
 leaving the fluid region is detected by :mod:`sph.integrator`.
 """
