@@ -47,10 +47,13 @@ class CellGrid:
     max_neighbours : width of the neighbour list; overflowing it is an error
     skin : list radius beyond the support [m] (0: rebuild every step)
     reach : cells scanned on each side (cell width ≥ (support + skin) / reach)
+    by_column : store the lists column by column (slot k of every particle together), so that
+        the threads of a GPU warp, one particle each, read adjacent words; row by row (each
+        particle's list together, what a CPU core walks) otherwise. None: by the backend
     """
 
     def __init__(self, fields, lower, upper, support: float, periodic, max_neighbours: int,
-                 skin: float = 0.0, reach: int = 2):
+                 skin: float = 0.0, reach: int = 2, by_column: bool | None = None):
         self.fields = fields
         self.dim = fields.dim
         self.n = fields.n
@@ -86,7 +89,12 @@ class CellGrid:
         self.cursor = ti.field(ti.i32, self.n_cells)
         self.order = ti.field(ti.i32, self.n)
         self.n_neighbours = ti.field(ti.i32, self.n)
-        self.neighbours = ti.field(ti.i32, (self.n, self.max_neighbours))
+        self.by_column = not on_cpu() if by_column is None else bool(by_column)
+        self.neighbours = ti.field(ti.i32)  # [i, k]: the k-th listed neighbour of i
+        if self.by_column:
+            ti.root.dense(ti.j, self.max_neighbours).dense(ti.i, self.n).place(self.neighbours)
+        else:
+            ti.root.dense(ti.ij, (self.n, self.max_neighbours)).place(self.neighbours)
         self.overflow = ti.field(ti.i32, ())
         self.x_build = ti.Vector.field(self.dim, float, self.n)
         self.n_rows = (2 * self.reach + 1) ** (self.dim - 1)

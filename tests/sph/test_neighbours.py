@@ -31,17 +31,19 @@ class _InclusiveScan:
         field.from_numpy(a)
 
 
-@pytest.mark.parametrize("placement", ["serial", "parallel"])
+@pytest.mark.parametrize("backend", ["cpu", "gpu"], ids=["CPU's way", "GPU's way"])
 @pytest.mark.parametrize("dim, periodic", [(2, (False, False)), (2, (True, False)),
                                            (3, (False, False, False)), (3, (True, False, True))])
-def test_lists_match_brute_force(dim, periodic, placement):
+def test_lists_match_brute_force(dim, periodic, backend):
     rng = np.random.default_rng(1)
     length = np.array([1.0, 0.8, 0.6][:dim])
     x = rng.uniform(0, 1, (600 if dim == 2 else 900, dim)) * length
     fields = ParticleFields(make_particles(x, ParticleType.FLUID, 1.0))
     support = 0.11
-    grid = CellGrid(fields, [0.0] * dim, length, support, periodic, max_neighbours=200)
-    if placement == "parallel":  # the GPU's way: parallel prefix sum and atomic cursors
+    # the GPU's way: lists stored by column, parallel prefix sum and atomic cursors
+    grid = CellGrid(fields, [0.0] * dim, length, support, periodic, max_neighbours=200,
+                    by_column=backend == "gpu")
+    if backend == "gpu":
         grid.prefix_sum = _InclusiveScan(grid.n_cells)
     grid.update()
     pid = fields.pid.to_numpy()
