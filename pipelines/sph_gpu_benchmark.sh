@@ -23,7 +23,8 @@ if [[ "${1:-}" == "--pack" ]]; then
     exit 0
 fi
 
-mkdir -p /tmp/site
+OUT="${OUT:-results/gpu}"  # the device tool sets OUT; elsewhere, results/gpu
+mkdir -p /tmp/site "$OUT"
 tar xJf .gpu/site.tar.xz -C /tmp/site
 export PYTHONPATH="/tmp/site:$PWD" PYTHONUNBUFFERED=1
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv | tee "$OUT/gpu.txt"
