@@ -236,6 +236,12 @@ class CellGrid:
         ``x_build``)."""
         return not self._fresh or self.half_skin2 == 0.0 or not moved2 < self.half_skin2
 
+    @ti.func
+    def moved_too_far(self, moved2):
+        """:meth:`stale` on the device, between launches' rebuilds (the lists exist by then;
+        with no skin, any displacement is too far)."""
+        return not moved2 < self.half_skin2
+
     def update(self) -> None:
         """Sort by cell, reorder the particle fields, and rebuild the neighbour lists."""
         self.sort()

@@ -327,7 +327,7 @@ class Solver:
     def _check_the_lists(self, dt, host: ti.template()):
         """After a drift of :meth:`_advance`: if it made the lists stale, stop the launch
         (``stepping`` = 0) and leave the rest of the step of ``dt`` to the host."""
-        if self.f.stepping[None] > 0 and not self.integrator.displacement2() < self.grid.half_skin2:
+        if self.f.stepping[None] > 0 and self.grid.moved_too_far(self.integrator.displacement2()):
             self.integrator.publish(host, DRIFT_SLOTS)
             host[_STALE] = 1.0
             host[_LAST_DT] = dt
