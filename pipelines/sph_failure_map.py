@@ -108,7 +108,7 @@ def sound_speed(data: dict) -> float:
     from sph.channel.case import parse_channel_case
     from sph.channel.scene import Channel
 
-    return float(Channel(parse_channel_case(data)).sound_speed())
+    return float(Channel.of_case(parse_channel_case(data)).sound_speed())
 
 
 def point(ds: float, cfl: float, rule: str, p: float, workdir: Path, timeout: float, resume: bool) -> dict:

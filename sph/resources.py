@@ -124,7 +124,7 @@ def _scene(case):
     from .scenes.registry import SCENES
 
     if case.scene == "channel":
-        return SCENES["channel"](case)
+        return SCENES["channel"].of_case(case)
     return SCENES[case.scene](case.scene_params, case.dimension, case.spacing, case.fluid, case.solver.h_ratio)
 
 

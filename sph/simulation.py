@@ -1,11 +1,17 @@
 """A case turned into a running simulation: scene → particles → solver, and the time loop.
 
+Every run steps through :meth:`TimeLoop.run`: the generic scenes' :class:`Simulation` here and
+the channel's (sph.channel.simulation). It writes a row of diagnostics and a particle snapshot
+at each one's :class:`Cadence` and at the end of the run's :class:`Schedule`, and calls the
+run's :class:`RunWatch` after each launch of steps: what the run watches besides (the channel's
+front trace), which may end the run.
+
 Call after ``ti.init`` (entry points only). Resolved parameters (c0, ε, σ, where ε came from)
 are kept in :attr:`Simulation.parameters` and written to the output file.
 """
 import logging
 import math
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 
 from . import calibration
 from .case import Case
@@ -18,8 +24,104 @@ from .surface_force import MAX_CURVATURE
 
 log = logging.getLogger(__name__)
 
+#: a run ends at the first launch whose time reaches this fraction of its end time (below it
+#: by a rounding error counts as reaching it)
+END_FRACTION = 1 - 1e-12
 
-class Simulation:
+
+@dataclass(frozen=True)
+class Cadence:
+    """When an output recurs: at t = 0, then ``interval`` [s] after the last one taken or,
+    where ``aligned``, at the next multiple of the interval (the same times whatever the step);
+    a time within ``slack`` [s] below the one due counts as reaching it, and a launch stops
+    there (the generic scenes' slack: 1e-12 of the end time, the rounding error of a sum of
+    steps)."""
+
+    interval: float
+    aligned: bool = False
+    slack: float = 0.0
+
+    def after(self, t: float) -> float:
+        """The time the next output is due at, one being taken at ``t``."""
+        if self.aligned:
+            return (math.floor(t / self.interval + 1e-9) + 1) * self.interval
+        return t + self.interval
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A run's end ``end`` (solver time [s], reached at :data:`END_FRACTION` of it) and the
+    cadences of its diagnostics rows and snapshots."""
+
+    end: float
+    rows: Cadence
+    snapshots: Cadence
+
+
+class RunWatch:
+    """What a run watches besides its rows and snapshots (:meth:`TimeLoop.run`): nothing here;
+    the channel's front (sph.channel.simulation.FrontWatch)."""
+
+    def observe(self, solver, writer) -> bool:
+        """After the solver's initialisation and after each launch (the steps it took:
+        sph.solver.Solver.records): take what is due into ``writer`` (sph.output.RunWriter);
+        return whether the run ends here."""
+        return False
+
+    def next_stop(self) -> float:
+        """The solver time [s] at which the next launch is to stop for this watch."""
+        return math.inf
+
+    def finish(self, solver, writer) -> None:
+        """After the last launch and its row and snapshot."""
+
+
+class TimeLoop:
+    """A scene's solver stepped through its schedule: the loop of every run. Subclasses set
+    ``solver`` (sph.solver.Solver), ``scene``, ``diagnostics`` (sph.diagnostics.Diagnostics)
+    and ``schedule`` (:class:`Schedule`), and may set ``watch``."""
+
+    watch = RunWatch()
+
+    def sample(self) -> dict[str, float]:
+        """One diagnostics row: time, step, Δt, the run-wide and the scene's diagnostics."""
+        row = {"time_s": self.solver.t, "step": float(self.solver.steps), "dt_s": self.solver.dt}
+        row.update(self.diagnostics.compute())
+        row.update(self.scene.diagnostics(self.solver))
+        return row
+
+    def snapshot(self) -> dict:
+        return self.solver.f.to_numpy("x", "v", "rho", "p")
+
+    def run(self, writer, progress=None) -> None:
+        """Initialise the solver and step it to the schedule's end, or until the watch ends the
+        run, in launches (sph.solver.Solver.advance) that stop at the next row, snapshot, stop
+        of the watch or the end; rows and snapshots go to ``writer`` (sph.output.RunWriter) as
+        they fall due and at the end; ``progress(t, dt, steps)`` after each launch."""
+        plan, solver, watch = self.schedule, self.solver, self.watch
+        rows, snapshots = plan.rows, plan.snapshots
+        end = plan.end * END_FRACTION
+        solver.initialise()
+        next_row = next_snap = 0.0
+        while True:
+            over = watch.observe(solver, writer)
+            t = solver.t
+            done = over or t >= end
+            if t >= next_row - rows.slack or done:
+                writer.add_row(self.sample())
+                next_row = rows.after(t)
+            if t >= next_snap - snapshots.slack or done:
+                writer.add_snapshot(t, solver.steps, self.snapshot())
+                next_snap = snapshots.after(t)
+            if done:
+                break
+            solver.advance(min(end, next_row - rows.slack, next_snap - snapshots.slack, watch.next_stop()))
+            if progress is not None:
+                progress(solver.t, solver.last_dt, solver.steps)
+        watch.finish(solver, writer)
+
+
+class Simulation(TimeLoop):
     """``csf_calibration`` overrides the stored (K, ℓ/ds) of the continuum surface force (the
     calibration pipeline runs the raw force with (1, 0))."""
 
@@ -93,43 +195,12 @@ class Simulation:
             log.warning("surface tension %.4g N/m: %s; the droplet's Laplace pressure need not "
                         "match it (pipelines/sph_surface_tension.py)", fluid.surface_tension, source)
 
-    def sample(self) -> dict[str, float]:
-        """One diagnostics row: time, step, Δt, the run-wide and the scene's diagnostics."""
-        row = {"time_s": self.solver.t, "step": float(self.solver.steps), "dt_s": self.solver.dt}
-        row.update(self.diagnostics.compute())
-        row.update(self.scene.diagnostics(self.solver))
-        return row
 
-    def snapshot(self) -> dict:
-        return self.solver.f.to_numpy("x", "v", "rho", "p")
-
-    def run(self, writer=None, progress=None) -> None:
-        """Integrate to the case's end time; rows and snapshots go to ``writer``
-        (sph.output.RunWriter) at the case's cadence and at the end; ``progress(t, dt, steps)``
-        after each launch of steps (sph.solver.Solver.advance)."""
-        out = self.case.output
-        end = self.case.end_time
-        solver = self.solver
-        solver.initialise()
-        next_row, next_snap = 0.0, 0.0
-        last_row = last_snap = -1
-        while True:
-            done = solver.t >= end * (1 - 1e-12)
-            if writer is not None:
-                if (solver.t >= next_row - 1e-12 * end or done) and last_row != solver.steps:
-                    writer.add_row(self.sample())
-                    next_row = solver.t + out.diagnostics_interval
-                    last_row = solver.steps
-                if (solver.t >= next_snap - 1e-12 * end or done) and last_snap != solver.steps:
-                    writer.add_snapshot(solver.t, solver.steps, self.snapshot())
-                    interval = out.snapshot_interval
-                    next_snap = (math.floor(solver.t / interval + 1e-9) + 1) * interval
-                    last_snap = solver.steps
-            if done:
-                break
-            t_stop = end * (1 - 1e-12)  # the next time a row, a snapshot or the end is due
-            if writer is not None:
-                t_stop = min(t_stop, next_row - 1e-12 * end, next_snap - 1e-12 * end)
-            solver.advance(t_stop)
-            if progress is not None:
-                progress(solver.t, solver.last_dt, solver.steps)
+    @property
+    def schedule(self) -> Schedule:
+        """To the case's end time, a row every diagnostics interval after the last, the
+        snapshots at the multiples of their interval."""
+        end, out = self.case.end_time, self.case.output
+        slack = 1e-12 * end
+        return Schedule(end, Cadence(out.diagnostics_interval, slack=slack),
+                        Cadence(out.snapshot_interval, aligned=True, slack=slack))

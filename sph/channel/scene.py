@@ -69,6 +69,7 @@ from ..particles import ParticleSet, ParticleType
 from ..scenes.base import WALL_LAYERS, Domain, Scene
 from ..surface_force import MAX_CURVATURE
 from . import lumped
+from .schema import ChannelParams
 
 #: buffer length beyond the filled length, in kernel supports
 BUFFER_MARGIN_SUPPORTS = 8
@@ -101,36 +102,39 @@ def _round_to(value: float, step: float) -> float:
 
 
 class Channel(Scene):
+    """The channel scene of a case's :class:`~sph.channel.schema.ChannelParams` (``params``),
+    ``fluid`` its liquid's density (with K as a nominal viscosity: the scene's viscosity is its
+    own, :meth:`attach`)."""
+
     name = "channel"
-    Params = None  # parsed by sph.channel.case (three fidelities, unit strings)
+    Params = ChannelParams  # parsed by sph.channel.case (three fidelities, unit strings)
     free_surface = True
 
-    def __init__(self, case):
-        fl, g = case.fluid, case.geometry
-        self.case = case
+    def __init__(self, params: ChannelParams, dim: int, spacing: float, fluid: Fluid, h_ratio: float):
+        super().__init__(params, dim, spacing, fluid, h_ratio)
+        fl, g = params.fluid, params.geometry
         self.channel = g.channel
-        self.slice = case.dimension == 2
+        self.slice = dim == 2
         self.drive = g.pressure + (0.0 if fl.surface_tension is None else
                                    capillary_pressure(fl.surface_tension, fl.contact_angle, self.channel))
-        self.resolved = case.meniscus_resolved
+        self.resolved = params.meniscus_resolved
         self.K, self.n = fl.K, fl.n
-        ds = case.spacing
-        super().__init__(case, case.dimension, ds, Fluid(fl.density, fl.K), case.solver.h_ratio)
+        ds = spacing
         self.length = _ceil_to(g.length, ds)
         # the length the run fills, hence the buffer
-        x_end = case.end_position
-        if case.end_time is not None:
-            x_t = float(self.lumped_front(case.end_time))
+        x_end = params.end_position
+        if params.end_time is not None:
+            x_t = float(self.lumped_front(params.end_time))
             x_end = x_t if x_end is None else min(x_end, x_t)
         self.x_end = min(x_end, self.length)
-        x0 = case.start_position
+        x0 = params.start_position
         if x0 is None:
             x0 = 0.0 if g.tubes else START_FRACTION * self.x_end
         self.x0 = _round_to(x0, ds)
         self.t0 = float(self.lumped_time(self.x0))  # trace time of the start
         self.t_end = float(self.lumped_time(self.x_end))
-        if case.end_time is not None:
-            self.t_end = min(self.t_end, case.end_time)
+        if params.end_time is not None:
+            self.t_end = min(self.t_end, params.end_time)
         self.buffer = _ceil_to((self.x_end - self.x0) * 1.02 + BUFFER_MARGIN_SUPPORTS * 2 * self.h, ds)
         self.tail = _ceil_to(2 * self.h, ds)  # walls behind the buffer's back face
         self.u0 = 0.0 if not g.tubes and self.x0 == 0 else float(lumped.velocity(
@@ -143,27 +147,33 @@ class Channel(Scene):
         self.p_max = self.drive if not g.tubes else 1.2 * (self.drive - lumped.tube_drop(
             self.u_end, self.K, self.n, self.channel, g.tubes))
         rate = 6.0 / g.height
-        so = case.solver
+        so = params.solver
         self.shear_rate_range = (so.shear_rate_min or fl.plateau_shear_rate or SHEAR_RATE_CLIP[0] * rate * self.u_end,
                                  so.shear_rate_max or SHEAR_RATE_CLIP[1] * rate * self.u_peak)
         self.inlet = None
         self.edge = None
 
+    @classmethod
+    def of_case(cls, case) -> "Channel":
+        """The scene of a parsed sph2d or sph3d case (sph.channel.schema.ChannelCase)."""
+        return cls(case.scene_params, case.dimension, case.spacing, Fluid(case.fluid.density, case.fluid.K),
+                   case.solver.h_ratio)
+
     # ------------------------------------------------------------------ lumped counterpart
     def lumped_front(self, t):
-        g = self.case.geometry
+        g = self.params.geometry
         return lumped.front(t, self.drive, self.K, self.n, self.channel, g.tubes, self.slice)
 
     def lumped_time(self, x):
-        g = self.case.geometry
+        g = self.params.geometry
         return lumped.front_time(x, self.drive, self.K, self.n, self.channel, g.tubes, self.slice)
 
     def tube_drop(self, u: float) -> float:
-        return lumped.tube_drop(u, self.K, self.n, self.channel, self.case.geometry.tubes)
+        return lumped.tube_drop(u, self.K, self.n, self.channel, self.params.geometry.tubes)
 
     # ------------------------------------------------------------------ geometry
     def _cross(self):
-        g = self.case.geometry
+        g = self.params.geometry
         return (g.height,) if self.dim == 2 else (g.height, g.width)
 
     @property
@@ -177,7 +187,7 @@ class Channel(Scene):
         fluid.v[:, 0] = self.u0
         if self.x0 > 0:  # prefilled channel with the slit profile of the fluid at U(x0)
             filled = self.fluid_block((0.0,) + (0.0,) * len(cross), (self.x0,) + cross)
-            b, n = self.case.geometry.height, self.n
+            b, n = self.params.geometry.height, self.n
             eta = np.abs(2.0 * filled.x[:, 1] / b - 1.0)
             filled.v[:, 0] = self.u0 * (2 * n + 1) / (n + 1) * (1.0 - eta ** ((n + 1) / n))
             fluid = ParticleSet.concatenate(fluid, filled)
@@ -206,7 +216,7 @@ class Channel(Scene):
         step (viscous and shear-thinning liquids) a stiffer fluid costs nothing (the shipped
         power-law liquid at 15 µm with the thesis' C_ν = 0.25/9: c0 1.7 → 9.2 m/s, same Δt,
         and the bulk density error over the first 7 ms 1.3–2.6 % → 0.2–0.5 %)."""
-        so = self.case.solver
+        so = self.params.solver
         if so.sound_speed is not None:
             return so.sound_speed
         nu_max = self.viscosity_max / self.fluid.density
@@ -218,7 +228,7 @@ class Channel(Scene):
     @property
     def reference_viscosity(self) -> float:
         """μ at the lumped wall shear rate 6U/b of the end of the run [Pa·s]."""
-        return self.K * (6.0 * max(self.u_end, 1e-12) / self.case.geometry.height) ** (self.n - 1.0)
+        return self.K * (6.0 * max(self.u_end, 1e-12) / self.params.geometry.height) ** (self.n - 1.0)
 
     @property
     def meniscus_tension(self) -> float:
@@ -230,8 +240,8 @@ class Channel(Scene):
         mu = self.reference_viscosity
         quasi_static = mu * self.u_peak / MENISCUS_CAPILLARY
         stable = mu**2 / (self.fluid.density * self.spacing * MENISCUS_OHNESORGE**2)
-        no_drag = MENISCUS_DRIVE * self.case.geometry.height * self.drive
-        return min(self.case.fluid.surface_tension, quasi_static, stable, no_drag)
+        no_drag = MENISCUS_DRIVE * self.params.geometry.height * self.drive
+        return min(self.params.fluid.surface_tension, quasi_static, stable, no_drag)
 
     @property
     def viscosity_max(self) -> float:
@@ -249,7 +259,7 @@ class Channel(Scene):
         from .surface_pressure import BulkTension, DeficitPressure
         from .wetting import NeutralWetting
 
-        g = self.case.geometry
+        g = self.params.geometry
         fluid = solver.f.kind.to_numpy() == ParticleType.FLUID
         self.inlet = PressureInlet(solver.f, self.drive, self.K, self.n,
                                    lumped.coefficients(self.n, self.channel, g.tubes, self.slice),
@@ -270,7 +280,7 @@ class Channel(Scene):
             x_inlet = -0.5 * BUFFER_MARGIN_SUPPORTS * 2 * self.h
             wetting = NeutralWetting(solver.f, self._cross(), WETTING_REACH * self.spacing, x_inlet)
             deficit = DeficitPressure(solver.f, solver.eos, self.spacing, self.h, x_inlet)
-        x_stop = self.case.end_position if self.case.end_position is not None else math.inf
+        x_stop = self.params.end_position if self.params.end_position is not None else math.inf
         solver.stages = ChannelStages(
             solver.f, solver.grid, self.inlet, self.edge, self.guard, self.slip, wetting, deficit,
             None if BULK_TENSION is None else BulkTension(solver.eos, BULK_TENSION), x_stop)
@@ -280,7 +290,7 @@ class Channel(Scene):
         previous row."""
         inlet, edge = self.inlet.read(), self.edge.read()
         U = inlet["u"]
-        g = self.case.geometry
+        g = self.params.geometry
         mu = self.K * max(6.0 * abs(U) / g.height, 1e-12) ** (self.n - 1.0)
         return {
             "front_m": edge["front"], "detached_particles": float(edge["detached"]),

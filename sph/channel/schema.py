@@ -1,6 +1,7 @@
 """The channel case as parsed (sph.channel.case): its [channel], [fluid], [output] and
-[solver] tables as frozen dataclasses in SI units, and the flat run.h5 attributes they
-become (:meth:`ChannelCase.attributes`)."""
+[solver] tables as frozen dataclasses in SI units, the flat run.h5 attributes they become
+(:meth:`ChannelCase.attributes`), and what of them the SPH scene takes
+(:class:`ChannelParams`, sph.channel.scene)."""
 from __future__ import annotations
 
 import math
@@ -78,6 +79,27 @@ class ChannelOutput:
 
 
 @dataclass(frozen=True)
+class ChannelParams:
+    """The channel scene's parameters (sph.channel.scene.Channel.Params): the channel and its
+    tubes, the liquid (its rheology, density and wetting), where the run starts and ends
+    (start_position, end_position and end_time, SI, None where the case gives none), and the
+    solver settings the scene's sound speed, viscosity clip and meniscus depend on."""
+
+    geometry: ChannelGeometry
+    fluid: ChannelFluid
+    solver: ChannelSolver
+    end_time: float | None = None
+    end_position: float | None = None
+    start_position: float | None = None
+
+    @property
+    def meniscus_resolved(self) -> bool:
+        """Whether the particles carry a surface force that keeps the meniscus' shape
+        (``surface_force = "csf"``); p_c joins the inlet pressure either way."""
+        return self.solver.surface_force == "csf"
+
+
+@dataclass(frozen=True)
 class ChannelCase:
     model: str
     spacing: float | None
@@ -100,11 +122,10 @@ class ChannelCase:
         return 3 if self.model == "sph3d" else 2
 
     @property
-    def meniscus_resolved(self) -> bool:
-        """Whether the particles carry a surface force that keeps the meniscus' shape (sph2d,
-        sph3d with ``surface_force = "csf"``, sph.channel.scene); p_c joins the inlet
-        pressure either way."""
-        return self.model != "lumped" and self.solver.surface_force == "csf"
+    def scene_params(self) -> ChannelParams:
+        """What the SPH scene (sph2d, sph3d) takes of the case."""
+        return ChannelParams(self.geometry, self.fluid, self.solver, self.end_time, self.end_position,
+                             self.start_position)
 
     def attributes(self) -> dict:
         """Every case parameter as flat run.h5 attributes (SI, units in the names)."""

@@ -11,6 +11,11 @@ writing a run.h5 that frontrheo reads unchanged (frontrheo.runfile contract).
   edge (thesis method, sph.channel.front), which leads the column by the front's depth. /trace/x_m
   is one of the two, as ``[output] front`` says ("leading-edge" by default).
 
+The SPH models run through the one time loop of sph.simulation (:class:`ChannelSimulation` is
+its channel set-up); the front is its watch (:class:`FrontWatch`): every step's front and buffer
+mass come back in the launch's records (sph.channel.stages), and the run ends at the step whose
+front reaches the end position, or at the end time.
+
 The trace's clock is the lumped model's (``trace_time_offset_s`` = t_lumped(x0) added to the
 solver time; /diagnostics keep the solver time). Every case key is a root attribute (``case_*``, SI); ``case_toml`` holds the file as written.
 """
@@ -24,6 +29,7 @@ import numpy as np
 
 from .. import __version__, calibration
 from ..runtime import TimeProgress, init_taichi
+from ..simulation import Cadence, RunWatch, Schedule, TimeLoop
 from .schema import ChannelCase
 
 log = logging.getLogger(__name__)
@@ -51,7 +57,7 @@ def run_channel(case: ChannelCase, output, arch: str = "cpu", quiet: bool = True
         init_taichi(arch, case.solver.precision, quiet=quiet)
     sim = ChannelSimulation(case)
     with TimeProgress(sim.scene.t_end, quiet=quiet) as progress:
-        return sim.run(output, progress)
+        return sim.write(output, progress)
 
 
 def _run_lumped(case: ChannelCase, output) -> dict:
@@ -81,8 +87,9 @@ def _run_lumped(case: ChannelCase, output) -> dict:
             "front_m": float(run.x_m[-1]), "t_end_s": t_end}
 
 
-class ChannelSimulation:
-    """The SPH channel scene with its solver, stepped to the case's end."""
+class ChannelSimulation(TimeLoop):
+    """The SPH channel scene with its solver, stepped to the case's end (sph.simulation.TimeLoop)
+    with its front as the run's watch."""
 
     def __init__(self, case: ChannelCase):
         from ..diagnostics import Diagnostics
@@ -91,7 +98,7 @@ class ChannelSimulation:
         from .scene import Channel
 
         self.case = case
-        self.scene = scene = Channel(case)
+        self.scene = scene = Channel.of_case(case)
         self.particles = scene.particles()
         domain = scene.domain()
         c0 = scene.sound_speed()
@@ -127,94 +134,125 @@ class ChannelSimulation:
             "shear_rate_max_1_s": scene.shear_rate_range[1] if n != 1 else math.nan,
             "viscosity_max_Pa_s": scene.viscosity_max,
             "viscosity_min_Pa_s": K * scene.shear_rate_range[1] ** (n - 1.0) if n != 1 else K,
-            "inlet": "body-force buffer (sph.inlet), p_in = ΔP + p_c − ΔP_tube(Q)",
-            "meniscus": ("shape resolved: continuum surface force of γ_p, square to the walls (sph.wetting); "
+            "inlet": "body-force buffer (sph.channel.inlet), p_in = ΔP + p_c − ΔP_tube(Q)",
+            "meniscus": ("shape resolved: continuum surface force of γ_p, square to the walls (sph.channel.wetting); "
                          "p_c added to the inlet pressure" if gamma > 0
                          else "not resolved: p_c added to the inlet pressure"),
             "meniscus_surface_tension_N_m": gamma,
             "meniscus_capillary_number": mu_ref * scene.u_peak / gamma if gamma > 0 else math.nan,
             "calibration_source": csf_source,
         })
+        self.watch = FrontWatch(case, scene, self.particles)
         log.info("channel %s: %d fluid + %d wall particles, ds = %.3g m, c0 = %.3g m/s, "
                  "buffer %.3g mm, lumped end %.4g s", case.generator, self.parameters["n_fluid"],
                  self.parameters["n_wall"], case.spacing, c0, scene.buffer * 1e3, scene.t_end)
 
-    def sample(self) -> dict:
-        s = self.solver
-        row = {"time_s": s.t, "step": float(s.steps), "dt_s": s.dt}
-        row.update(self.diagnostics.compute())
-        row.update(self.scene.diagnostics(s))
-        return row
+    @property
+    def schedule(self) -> Schedule:
+        """To the case's end time, or without one to :data:`TIME_CAP` times the lumped time
+        to the end position (the solver's clock, which starts at the trace's t0); over the
+        lumped run :data:`DIAGNOSTIC_ROWS` rows and :data:`SNAPSHOTS` snapshots (or one every
+        ``[output] snapshot_interval``), each an interval after the last."""
+        case, scene = self.case, self.scene
+        span = scene.t_end - scene.t0
+        end = (case.end_time - scene.t0) if case.end_time is not None else TIME_CAP * span
+        return Schedule(end, Cadence(span / DIAGNOSTIC_ROWS),
+                        Cadence(case.output.snapshot_interval or span / SNAPSHOTS))
 
-    def run(self, output, progress=None) -> dict:
-        """Step to the case's end in launches of several steps (sph.solver.Solver.advance), each
-        ending at the next diagnostics row or snapshot, the end time, or the step whose front
-        reaches the end position; every step's front comes back in the launch's records
-        (sph.channel.stages)."""
+    def write(self, output, progress=None) -> dict:
+        """Run (:meth:`run`, ``progress`` as there) and write ``output`` (atomically,
+        sph.output.RunWriter); return the summary of :func:`run_channel`."""
         from ..output import RunWriter
+
+        wall0 = time.perf_counter()
+        with RunWriter(output, self.parameters, self.case.text, self.particles) as w:
+            self.run(w, progress)
+            wall = time.perf_counter() - wall0
+            w.file.attrs["wall_time_s"] = wall
+        case, solver, front, reason = self.case, self.solver, self.watch.front, self.watch.end_reason
+        log.info("channel %s: %d steps in %.1f s, front %.3f mm at t = %.4g s (%s)", case.generator,
+                 solver.steps, wall, front * 1e3, solver.t, reason)
+        return {"model": case.model, "wall_time_s": wall, "steps": solver.steps,
+                "n_fluid": self.parameters["n_fluid"], "n_wall": self.parameters["n_wall"],
+                "front_m": front, "t_end_s": solver.t, "end_reason": reason}
+
+
+class FrontWatch(RunWatch):
+    """The channel run's front, watched after each launch (sph.simulation.TimeLoop.run): each
+    step's front and buffer mass (its record, sph.channel.stages) into the trace, one sample
+    every ``[output] trace_interval``; the fluid's positions at ``[output] frame_rate``; the
+    end of the run at the step whose front reaches the end position. At the end the trace's
+    last sample, /trace (:meth:`finish`) and the run's end attributes."""
+
+    def __init__(self, case: ChannelCase, scene, particles):
+        self.case, self.scene = case, scene
+        self.fluid = particles.kind == 0
+        self.trace = FrontTrace(scene.t0, float(particles.mass[self.fluid].sum()),
+                                1.0 / (case.fluid.density * scene.area))
+        self.trace_every = case.output.trace_interval
+        self.next_trace = 0.0
+        self.fps = case.output.frame_rate
+        self.frames = 0
+        self.next_frame = 0.0 if self.fps else math.inf  # the k-th frame at the first step from k/fps on
+        self.x_stop = case.end_position if case.end_position is not None else math.inf
+        self.last = None  # t, front, buffer mass after the last step
+
+    def observe(self, solver, writer) -> bool:
+        """The launch's steps into the trace, a frame if one is due; whether the front has
+        reached the end position."""
         from .stages import BUFFER_MASS, FRONT
 
-        case, scene, solver = self.case, self.scene, self.solver
-        t_stop = (case.end_time - scene.t0) if case.end_time is not None else TIME_CAP * (scene.t_end - scene.t0)
-        t_stop *= 1 - 1e-12
-        x_stop = case.end_position if case.end_position is not None else math.inf
-        row_every = (scene.t_end - scene.t0) / DIAGNOSTIC_ROWS
-        snap_every = case.output.snapshot_interval or (scene.t_end - scene.t0) / SNAPSHOTS
-        fps = case.output.frame_rate
-        frames = 0
-        next_frame = 0.0 if fps else math.inf  # the k-th frame at the first step from k/fps on
-        trace_every = case.output.trace_interval
-        fluid = self.particles.kind == 0
-        trace = FrontTrace(scene.t0, float(self.particles.mass[fluid].sum()),
-                           1.0 / (case.fluid.density * scene.area))
-        wall0 = time.perf_counter()
-        reason = "end_time"
-        with RunWriter(output, self.parameters, case.text, self.particles) as w:
-            solver.initialise()
-            next_row = next_snap = next_trace = 0.0
-            while True:
-                steps = solver.records()
-                for t, front, mass in steps[:, [0, FRONT, BUFFER_MASS]]:
-                    if t >= next_trace - 1e-15:
-                        trace.add(t, front, mass)
-                        next_trace = t + trace_every
-                t, front, mass = steps[-1, [0, FRONT, BUFFER_MASS]]
-                reached = front >= x_stop
-                done = reached or t >= t_stop
-                if t >= next_row or done:
-                    w.add_row(self.sample())
-                    next_row = t + row_every
-                if t >= next_snap or done:
-                    w.add_snapshot(t, solver.steps, solver.f.to_numpy("x", "v", "rho", "p"))
-                    next_snap = t + snap_every
-                if t >= next_frame:
-                    w.add_frame(t, t + scene.t0, solver.steps, solver.f.to_numpy("x")["x"][fluid])
-                    frames += 1
-                    next_frame = frames / fps * (1 - 1e-12)
-                if done:
-                    if reached:
-                        reason = "end_position"
-                    elif case.end_time is None:
-                        reason = f"time cap ({TIME_CAP:g} × the lumped time): the front stalled"
-                    break
-                solver.advance(min(t_stop, next_row, next_snap, next_frame))
-                if progress is not None:
-                    progress(solver.t, solver.last_dt, solver.steps)
-            if trace.t[-1] != t + scene.t0:
-                trace.add(t, front, mass)
-            wall = time.perf_counter() - wall0
-            self._write_trace(w.file, trace)
-            w.file.attrs.update({"wall_time_s": wall, "steps": solver.steps, "end_reason": reason,
-                                 "detached_particles_max": scene.edge.read()["detached_max"],
-                                 "neighbour_builds": solver.grid.builds, "launches": solver.launches})
-        return self._summary(wall, front, reason)
+        steps = solver.records()[:, [0, FRONT, BUFFER_MASS]]
+        for t, front, mass in steps:
+            if t >= self.next_trace - 1e-15:
+                self.trace.add(t, front, mass)
+                self.next_trace = t + self.trace_every
+        self.last = steps[-1]
+        t = self.last[0]
+        if t >= self.next_frame:
+            writer.add_frame(t, t + self.scene.t0, solver.steps, solver.f.to_numpy("x")["x"][self.fluid])
+            self.frames += 1
+            self.next_frame = self.frames / self.fps * (1 - 1e-12)
+        return self.reached
 
-    def _write_trace(self, file, trace: "FrontTrace") -> None:
+    def next_stop(self) -> float:
+        return self.next_frame
+
+    @property
+    def reached(self) -> bool:
+        """Whether the front has reached the end position."""
+        return bool(self.last[1] >= self.x_stop)
+
+    @property
+    def front(self) -> float:
+        """The leading edge after the last step [m]."""
+        return float(self.last[1])
+
+    @property
+    def end_reason(self) -> str:
+        if self.reached:
+            return "end_position"
+        if self.case.end_time is None:
+            return f"time cap ({TIME_CAP:g} × the lumped time): the front stalled"
+        return "end_time"
+
+    def finish(self, solver, writer) -> None:
+        """The last step into the trace (where the trace interval left it out), /trace, and the
+        run's end attributes."""
+        t, front, mass = self.last
+        if self.trace.t[-1] != t + self.scene.t0:
+            self.trace.add(t, front, mass)
+        self._write_trace(writer.file)
+        writer.file.attrs.update({"steps": solver.steps, "end_reason": self.end_reason,
+                                  "detached_particles_max": self.scene.edge.read()["detached_max"],
+                                  "neighbour_builds": solver.grid.builds, "launches": solver.launches})
+
+    def _write_trace(self, file) -> None:
         """The frontrheo.runfile contract (/trace/x_m: the leading edge or the column length,
         as ``[output] front`` says) and both front measures under /trace."""
         from frontrheo.runfile import RunFile, write_contract
 
-        case, g = self.case, self.case.geometry
+        case, g, trace = self.case, self.case.geometry, self.trace
         edge, volume = np.array(trace.edge), np.array(trace.volume)
         x_m = volume if case.output.front == "volume" else edge
         run = RunFile(np.array(trace.t), x_m, g.height, g.width, g.pressure, g.tubes,
@@ -222,15 +260,6 @@ class ChannelSimulation:
         write_contract(file, run)
         file.create_dataset("trace/x_volume_m", data=volume)
         file.create_dataset("trace/x_edge_m", data=edge)
-
-    def _summary(self, wall: float, front: float, reason: str) -> dict:
-        """What :func:`run_channel` returns of a finished run, and its log line."""
-        case, solver = self.case, self.solver
-        log.info("channel %s: %d steps in %.1f s, front %.3f mm at t = %.4g s (%s)", case.generator,
-                 solver.steps, wall, front * 1e3, solver.t, reason)
-        return {"model": case.model, "wall_time_s": wall, "steps": solver.steps,
-                "n_fluid": self.parameters["n_fluid"], "n_wall": self.parameters["n_wall"],
-                "front_m": float(front), "t_end_s": solver.t, "end_reason": reason}
 
 
 class FrontTrace:

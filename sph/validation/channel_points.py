@@ -101,7 +101,7 @@ def worker(case_path: Path, output: Path) -> dict:
     """Run one case in this process (the point's process: this module's ``__main__``) and return
     its status record."""
     from sph.case import load_case
-    from sph.channel.simulation import TIME_CAP, ChannelSimulation, run_channel
+    from sph.channel.simulation import ChannelSimulation, run_channel
     from sph.errors import SolverError
 
     case = load_case(case_path)
@@ -114,11 +114,11 @@ def worker(case_path: Path, output: Path) -> dict:
     init_taichi("cpu", case.solver.precision, quiet=True)
     sim = ChannelSimulation(case)
     dt0 = case.solver.cfl * sim.config.h / sim.config.c0
-    span = (case.end_time - sim.scene.t0) if case.end_time is not None else TIME_CAP * (sim.scene.t_end - sim.scene.t0)
+    span = sim.schedule.end
     monitor = _Monitor(int(STEP_BUDGET_FACTOR * span / dt0) + 100)
     record = {"steps": 0, "error": "", "end_reason": ""}
     try:
-        s = sim.run(output, monitor)
+        s = sim.write(output, monitor)
         record.update(status="stall" if s["end_reason"].startswith("time cap") else "ok",
                       steps=s["steps"], end_reason=s["end_reason"])
     except _Stop as exc:

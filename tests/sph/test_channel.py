@@ -312,7 +312,7 @@ def test_zero_shear_viscosity_is_the_power_laws_plateau():
     case = parse_case(data, "case")
     rate = (0.02 / 0.1) ** (1 / (0.6 - 1))
     assert case.fluid.plateau_shear_rate == pytest.approx(rate, rel=1e-12)
-    scene = Channel(case)
+    scene = Channel.of_case(case)
     assert scene.shear_rate_range[0] == pytest.approx(rate, rel=1e-12)
     assert scene.viscosity_max == pytest.approx(0.02, rel=1e-12)
     assert case.attributes()["case_fluid_zero_shear_viscosity_Pa_s"] == 0.02

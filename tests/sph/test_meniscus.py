@@ -37,8 +37,8 @@ def test_flat_surface_rows_coverage(dim):
 
 
 def test_surface_force_key():
-    assert _tiny().meniscus_resolved  # the default where the case gives γ and θ
-    assert not _tiny("none").meniscus_resolved
+    assert _tiny().scene_params.meniscus_resolved  # the default where the case gives γ and θ
+    assert not _tiny("none").scene_params.meniscus_resolved
     data = tomllib.loads((CASES / "water_300um.toml").read_text())
     del data["fluid"]["surface_tension"], data["fluid"]["contact_angle"]
     data["solver"] = {"surface_force": "csf"}
@@ -57,19 +57,19 @@ def test_meniscus_tension_is_the_least_that_keeps_the_shape():
     from sph.channel.scene import MENISCUS_CAPILLARY, MENISCUS_DRIVE, MENISCUS_OHNESORGE, Channel
 
     mu, rho = 1e-3, 998.0
-    water = Channel(_tiny())
+    water = Channel.of_case(_tiny())
     assert water.meniscus_tension == pytest.approx(mu * water.u_peak / MENISCUS_CAPILLARY, rel=1e-12)
-    fine = Channel(_tiny(spacing="15um", channel__pressure="500Pa", channel__tube=["2cm:250um"]))
+    fine = Channel.of_case(_tiny(spacing="15um", channel__pressure="500Pa", channel__tube=["2cm:250um"]))
     assert fine.meniscus_tension == pytest.approx(mu**2 / (rho * 15e-6 * MENISCUS_OHNESORGE**2), rel=1e-12)
-    slow = Channel(_tiny(spacing="15um", channel__pressure="30Pa"))
+    slow = Channel.of_case(_tiny(spacing="15um", channel__pressure="30Pa"))
     assert slow.meniscus_tension == pytest.approx(mu * slow.u_peak / MENISCUS_CAPILLARY, rel=1e-12)
     for scene in (water, fine, slow):
         assert scene.meniscus_tension < 0.0728
-    power_law = Channel(load_case(CASES / "powerlaw_300um.toml"))
+    power_law = Channel.of_case(load_case(CASES / "powerlaw_300um.toml"))
     assert power_law.meniscus_tension == pytest.approx(MENISCUS_DRIVE * 300e-6 * 30.0, rel=1e-9)
-    weak = Channel(_tiny(surface_tension="1mN/m"))
+    weak = Channel.of_case(_tiny(surface_tension="1mN/m"))
     assert weak.meniscus_tension == pytest.approx(1e-3, rel=1e-12)
-    assert Channel(_tiny("none")).meniscus_tension == 0.0
+    assert Channel.of_case(_tiny("none")).meniscus_tension == 0.0
 
 
 @pytest.fixture(scope="module")
