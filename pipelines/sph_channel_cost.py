@@ -1,5 +1,6 @@
 """Where a channel case's step spends its time: each loop of the one-launch step (sph.solver) in
-a kernel of its own, timed with a sync, and the neighbour rebuild's parts.
+a kernel of its own (sph.step_loops), timed with a sync, and the neighbour rebuild's parts
+(sph.neighbours.CellGrid.rebuild_parts).
 
     python pipelines/sph_channel_cost.py [CASE.toml] [--steps 300] [--threads N]
 
@@ -37,6 +38,7 @@ def main(argv=None):
         init_taichi("cpu", "f64")
     from sph.case import load_case
     from sph.channel.simulation import ChannelSimulation
+    from sph.step_loops import loop_kernels
 
     sim = ChannelSimulation(load_case(args.case))
     s = sim.solver
@@ -44,41 +46,7 @@ def main(argv=None):
     for _ in range(30):
         s.advance(math.inf)
 
-    @ti.kernel
-    def drift():
-        s.integrator.drift_loop(0.0)
-
-    @ti.kernel
-    def density():
-        s._density_loop()
-
-    @ti.kernel
-    def normals():
-        s.csf.smooth_loop(s.stages)
-
-    @ti.kernel
-    def walls():
-        s.walls.apply_loop()
-
-    @ti.kernel
-    def viscosity():
-        s.viscosity.update_loop()
-
-    @ti.kernel
-    def survey():
-        s.stages.survey()
-
-    @ti.kernel
-    def forces():
-        s._force_loop(0.0, False)
-
-    @ti.kernel
-    def finish():
-        s._finish_loop(0.0)
-
-    loops = [("drift", drift), ("density", density)] + ([("CSF normals", normals)] if s.has_csf else []) + \
-        [("walls", walls)] + ([("viscosity", viscosity)] if not s.viscosity.per_density else []) + \
-        [("survey", survey), ("forces", forces), ("finish", finish)]
+    loops = loop_kernels(s)
     for _, fn in loops:  # compile
         fn()
     times = collections.defaultdict(list)
@@ -98,8 +66,7 @@ def main(argv=None):
     g = s.grid
     parts = collections.defaultdict(list)
     for _ in range(20):
-        for name, fn in (("count", g._count), ("place", g._place), ("reorder", lambda: s.f.permute(g.order)),
-                         ("build", g._build), ("positions", g._remember_positions)):
+        for name, fn in g.rebuild_parts():
             ti.sync()
             t1 = time.perf_counter()
             fn()

@@ -29,6 +29,7 @@ into the border cells, which keeps the search exact (it only costs extra distanc
 leaving the fluid region is detected by :mod:`sph.integrator`.
 """
 import math
+from collections.abc import Callable
 
 import numpy as np
 import taichi as ti
@@ -161,15 +162,20 @@ class CellGrid:
         for i in range(self.n):
             self.order[ti.atomic_add(self.cursor[self.cell_of[i]], 1)] = i
 
-    def sort(self) -> None:
-        """Counting sort by cell and reorder the particle fields accordingly."""
-        self._count()
+    def _placement(self) -> None:
+        """Each particle's place in the cell order: serial on the CPU, from a parallel prefix
+        sum elsewhere."""
         if self.prefix_sum is None:
             self._place()
         else:
             self._shift_counts()
             self.prefix_sum.run(self.start)
             self._place_in_parallel()
+
+    def sort(self) -> None:
+        """Counting sort by cell and reorder the particle fields accordingly."""
+        self._count()
+        self._placement()
         self.fields.permute(self.order)
 
     # ------------------------------------------------------------------ search
@@ -246,6 +252,14 @@ class CellGrid:
         """:meth:`stale` on the device, between launches' rebuilds (the lists exist by then;
         with no skin, any displacement is too far)."""
         return not moved2 < self.half_skin2
+
+    def rebuild_parts(self) -> list[tuple[str, Callable[[], None]]]:
+        """The parts of :meth:`update` in order, named, each to run (and time) on its own
+        (pipelines/sph_channel_cost.py): the count by cell, the placement, the fields'
+        reorder, the lists' build and the positions they were built at."""
+        return [("count", self._count), ("place", self._placement),
+                ("reorder", lambda: self.fields.permute(self.order)), ("build", self._build),
+                ("positions", self._remember_positions)]
 
     def update(self) -> None:
         """Sort by cell, reorder the particle fields, and rebuild the neighbour lists."""

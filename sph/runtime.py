@@ -51,7 +51,7 @@ def init_taichi(arch: str, precision: str, quiet: bool = True) -> None:
 
 class TimeProgress(Progress):
     """frontrheo's progress bar over a run's simulated time [s], with the step and Δt;
-    called as ``progress(t, dt, steps)`` after each launch (sph.simulation, sph.channel.simulation) and
+    called as ``progress(t, dt, steps)`` after each launch (sph.simulation.TimeLoop.run) and
     redrawn at most every ``every`` seconds of wall time, so that short launches cost no
     terminal output."""
 

@@ -159,7 +159,7 @@ class Solver:
         acc.grad += mj * self.kernel.grad_factor(rr) * r
 
     @ti.func
-    def _density_loop(self):
+    def density_loop(self):
         """Summation density and Tait pressure of the fluid particles (the scene may change the
         pressure: sph.stages), and the surface indicator s_i = h |Σ_j (m_j/ρ0) ∇W_ij| (≈ 0 in
         the bulk, O(1) at a free surface). Each also shows its neighbours' viscous terms its own
@@ -216,7 +216,7 @@ class Solver:
                                  acc.v - self.f.v_seen[j], self.eta2)
 
     @ti.func
-    def _force_loop(self, dt, kick: ti.template()):
+    def force_loop(self, dt, kick: ti.template()):
         """Acceleration of every fluid particle (pressure, viscosity, pair force, surface force,
         gravity); with ``kick``, its second half kick of ``dt`` as soon as it is known (it is
         still in the core's cache)."""
@@ -241,7 +241,7 @@ class Solver:
                     self.integrator.kick_one(i, dt)
 
     @ti.func
-    def _finish_loop(self, dt):
+    def finish_loop(self, dt):
         """After the force loop, where the kick must wait: the CSF's net force removed, the
         scene's accelerations (sph.stages), and the second half kick of ``dt``."""
         self.integrator.begin_kick()
@@ -267,7 +267,7 @@ class Solver:
         if ti.static(drift):
             self.integrator.drift_loop(dt)
             self._check_the_lists(dt, host)
-        self._density_loop()
+        self.density_loop()
         if ti.static(self.has_csf):
             self.csf.smooth_loop(self.stages)
         if ti.static(self.f.has_walls):
@@ -276,11 +276,11 @@ class Solver:
             self.viscosity.update_loop()
         self.stages.survey()
         if ti.static(self.has_csf or self.stages.accelerates):
-            self._force_loop(dt, False)
-            self._finish_loop(dt)
+            self.force_loop(dt, False)
+            self.finish_loop(dt)
         else:
             self.integrator.begin_kick()
-            self._force_loop(dt, True)
+            self.force_loop(dt, True)
 
     @ti.func
     def _check_the_lists(self, dt, host: ti.template()):
