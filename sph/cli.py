@@ -93,9 +93,8 @@ def run_case(args) -> int:
         raise CaseError(f"{args.case}: the sound speed c0 resolved from the case is {c0:g} m/s: nothing "
                         "drives a flow; give [fluid] sound_speed")
     check_steps(args.case, case.end_time, case.solver.cfl, sim.parameters["smoothing_length_m"], c0)
-    particles = sim.scene.particles()
     with (TimeProgress(case.end_time, quiet=args.quiet) as progress, _solver_stops(),
-          RunWriter(args.output, sim.parameters, case.text, particles) as w):
+          RunWriter(args.output, sim.parameters, case.text, sim.particles) as w):
         sim.run(w, progress)
     log.info("wrote %s (%d steps)", args.output, sim.solver.steps)
     return 0

@@ -130,7 +130,7 @@ class Simulation(TimeLoop):
         fluid = case.fluid
         self.scene = SCENES[case.scene](case.scene_params, case.dimension, case.spacing, fluid,
                                         case.solver.h_ratio)
-        particles = self.scene.particles()
+        self.particles = particles = self.scene.particles()
         radius = self.scene.calibration_radius()
         csf = case.solver.surface_force == "csf"
         csf_constants = (1.0, 0.0)
