@@ -35,7 +35,7 @@ class Cadence:
     where ``aligned``, at the next multiple of the interval (the same times whatever the step);
     a time within ``slack`` [s] below the one due counts as reaching it, and a launch stops
     there (the generic scenes' slack: 1e-12 of the end time, the rounding error of a sum of
-    steps)."""
+    steps; the channel's, whose launches are single steps: none)."""
 
     interval: float
     aligned: bool = False
