@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from .. import __version__, calibration
+from ..particles import ParticleType
 from ..runtime import TimeProgress, init_taichi
 from ..simulation import Cadence, RunWatch, Schedule, TimeLoop
 from .schema import ChannelCase
@@ -93,7 +94,6 @@ class ChannelSimulation(TimeLoop):
 
     def __init__(self, case: ChannelCase):
         from ..diagnostics import Diagnostics
-        from ..particles import ParticleType
         from ..solver import Solver, SolverConfig
         from .scene import Channel
 
@@ -186,7 +186,7 @@ class FrontWatch(RunWatch):
 
     def __init__(self, case: ChannelCase, scene, particles):
         self.case, self.scene = case, scene
-        self.fluid = particles.kind == 0
+        self.fluid = particles.kind == ParticleType.FLUID
         self.trace = FrontTrace(scene.t0, float(particles.mass[self.fluid].sum()),
                                 1.0 / (case.fluid.density * scene.area))
         self.trace_every = case.output.trace_interval
@@ -230,6 +230,7 @@ class FrontWatch(RunWatch):
 
     @property
     def end_reason(self) -> str:
+        """What ended the run: the end position, the end time, or the time cap."""
         if self.reached:
             return "end_position"
         if self.case.end_time is None:
