@@ -41,11 +41,6 @@ from .kinematics import FrontTrace
 from .runfile import RunFile, check_filling, read_run, read_video_frames
 from .theory import Tube, front_position, front_time
 
-#: a 2-D slice along the channel (generator "sph-2d") is an infinitely wide channel, f = 1:
-#: it is analysed as a channel this many times wider (f = 1 − 2e-5 at α = 0.3)
-SLICE_WIDTH_FACTOR = 1e4
-
-
 @dataclass
 class Comparison:
     """Everything ``compare`` reports; tables carry their units in the column names."""
@@ -77,8 +72,8 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     setup = analysis_setup(run, **extra)
     notes: list[str] = []
     if run.generator == "sph-2d":
-        notes.append("sph-2d is a vertical slice (f = 1): theory and analysis use the equivalent "
-                     f"{SLICE_WIDTH_FACTOR:g}× wider channel (analysis_setup)")
+        notes.append("sph-2d is a vertical slice (f = 1): theory and analysis use the channel without side walls "
+                     "(analysis_setup)")
     sim_rh = analyze_trace(run.trace(), setup)
     t = np.asarray(run.t_s, float)
     theory = _theory(run, setup, t)
@@ -119,27 +114,26 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
 
 
 def _theory(run: RunFile, setup: Setup, t) -> np.ndarray:
-    """The lumped theory's x(t) [m] for the run's setup and fluid, from (x0_m, t0_s)."""
+    """The lumped theory's x(t) [m] for the run's setup and fluid, from (x0_m, t0_s): the
+    quasi-steady front, or for a run that carries inertia the balance of frontrheo.inertia
+    from rest at x0_m (docs/physics.md "Inertia and entrance")."""
+    if run.front_model == "inertia":
+        from .inertia import Inertia, integrate
+
+        return integrate(t, setup.drive, *run.K_n, setup.channel, setup.tubes, Inertia(setup.density), run.t0_s,
+                         run.x0_m, 0.0)[0]
     return front_position(t, setup.drive, *run.K_n, setup.channel, setup.tubes, run.x0_m, run.t0_s)
 
 
 def analysis_setup(run: RunFile, **overrides) -> Setup:
-    """The setup to analyse ``run`` with: :meth:`RunFile.setup` (quasi-steady, as the theory
-    compared), except for a 2-D slice
-    (generator "sph-2d"), which is exact for an infinitely wide channel (f = 1), not for the
-    run's w: it becomes the channel SLICE_WIDTH_FACTOR = k times wider, with each tube length
-    scaled by k⁻ⁿ (the tube's drop at the same column velocity is unchanged, the tube's Q
-    being w b U; exact at the run's flow index n) and the capillary pressure folded into ΔP
-    (ΔP + p_c unchanged). A recording of the slice's rendered video needs the same setup.
+    """The setup to analyse ``run`` with: :meth:`RunFile.setup` (quasi-steady, or with the
+    liquid's inertia for a run that carries it, as the theory compared), except that a 2-D
+    slice (generator "sph-2d") is the run's channel without side walls (``side_walls`` False:
+    f = 1 and the entrance of plates, the tubes at the real Q = w b U), for which its trace is
+    exact. A recording of the slice's rendered video needs the same setup.
     """
     setup = run.setup(**overrides)
-    if run.generator != "sph-2d":
-        return setup
-    k, n = SLICE_WIDTH_FACTOR, run.K_n[1]
-    scale = overrides.get("scale", setup.scale)
-    return replace(setup, width=setup.width * k, pressure=setup.drive, surface_tension=None,
-                   contact_angle=None, tubes=tuple(Tube(t.length * k ** (-n), t.radius) for t in setup.tubes),
-                   scale=scale)
+    return replace(setup, side_walls=False) if run.generator == "sph-2d" else setup
 
 
 def _pair(name: str, data, model) -> dict:

@@ -59,6 +59,7 @@ KEYS: dict[str, str | None] = {
     "scale": "scale", "inlet_offset": "length", "inlet_at": None, "direction": None, "roi": None,
     "liquid": None, "segment": "length", "fluid": None, "front_model": None,
     "temperature": "temperature", "viscosity_tc": "temperature_coefficient", "density": "density",
+    "side_walls": None,
 }
 #: keys whose value may carry a tolerance (±)
 WITH_TOLERANCE = {"height", "width", "pressure", "surface_tension", "contact_angle", "fps", "scale",
@@ -95,7 +96,9 @@ class Setup:
     capillary (the drive is p_c alone). ``temperature`` is the liquid's, ``viscosity_tc``
     its d ln η/dT (None: water's), ``density`` its density (None: water's at the
     temperature). ``front_model`` "auto" fits the front with the liquid's inertia and the
-    entrance losses where they take more than 0.1 % of the drive, "quasi-steady" never."""
+    entrance losses where they take more than 0.1 % of the drive, "quasi-steady" never.
+    ``side_walls`` False: the recording is of a 2-D slice of the channel (an sph2d run), a
+    channel without side walls (:class:`frontrheo.theory.Channel`)."""
 
     height: float
     width: float = 1e-3
@@ -117,9 +120,12 @@ class Setup:
     viscosity_tc: float | None = None
     density: float | None = None
     front_model: str = "auto"
+    side_walls: bool = True
 
     def __post_init__(self):
         Channel(self.height, self.width)  # validates the geometry
+        if not isinstance(self.side_walls, bool):
+            raise SetupError(f"side_walls must be true or false, got {self.side_walls!r}")
         for name in ("fps", "scale", "segment"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
@@ -163,7 +169,7 @@ class Setup:
 
     @property
     def channel(self) -> Channel:
-        return Channel(self.height, self.width)
+        return Channel(self.height, self.width, self.side_walls)
 
     @property
     def capillary_pressure(self) -> float:
@@ -197,7 +203,7 @@ class Setup:
             "liquid": self.liquid, "segment_mm": self.segment * 1e3, "fluid": self.fluid,
             "temperature_C": None if self.temperature is None else self.temperature - 273.15,
             "viscosity_tc_per_K": self.viscosity_tc,
-            "density_kg_m3": self.density, "front_model": self.front_model,
+            "density_kg_m3": self.density, "front_model": self.front_model, "side_walls": self.side_walls,
             "tolerances_SI": dict(sorted(self.tolerances.items())),
         }
 
@@ -253,6 +259,10 @@ def _parse_value(key: str, value: Any, tolerances: dict[str, float]) -> Any:
         return _parse_roi(value)
     if key == "inlet_at":
         return _parse_pixel(value)
+    if key == "side_walls":
+        if not isinstance(value, bool):
+            raise SetupError(f"{value!r} must be true or false")
+        return value
     if kind is None:
         if not isinstance(value, str):
             raise SetupError(f"{value!r} must be text")

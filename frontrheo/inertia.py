@@ -60,6 +60,12 @@ def channel_entrance(alpha: float) -> float:
     return float(1.0 + k_inf)
 
 
+def entrance_alpha(channel: Channel) -> float:
+    """The aspect ratio of the channel's entrance coefficient: α, or 0 (plates) for a
+    channel without side walls (a 2-D slice)."""
+    return channel.alpha if channel.side_walls else 0.0
+
+
 @dataclass(frozen=True)
 class Inertia:
     """The liquid's density [kg/m³] and a factor on every entrance coefficient (1: the cited
@@ -96,7 +102,7 @@ def lumped(n: float, channel: Channel, tubes: Sequence[Tube], inertia: Inertia) 
     area = [w * b / (np.pi * t.radius**2) for t in tubes]  # channel area over each tube's
     mass = sum(a * (t.length + e * ADDED_LENGTH * t.radius) for a, t in zip(area, tubes))
     mass += e * ADDED_LENGTH * 0.5 * min(b, w)
-    kinetic = e * (TUBE_ENTRANCE * sum(a**2 for a in area) + channel_entrance(channel.alpha))
+    kinetic = e * (TUBE_ENTRANCE * sum(a**2 for a in area) + channel_entrance(entrance_alpha(channel)))
     return Lumped(c_t, c_ch, e * CHANNEL_END * min(b, w), mass, kinetic)
 
 
@@ -219,7 +225,8 @@ def reynolds(U, density: float, K: float, n: float, channel: Channel, tubes: Seq
     b, w = channel.height, channel.width
     U = np.asarray(U, float)
     gamma = (2 * n + 1) / (3 * n) * 6 * U / min(b, w)
-    re_ch = density * U * (2 * b * w / (b + w)) / (K * gamma ** (n - 1))
+    d_h = 2 * b * w / (b + w) if channel.side_walls else 2 * min(b, w)  # a slice: the slit's
+    re_ch = density * U * d_h / (K * gamma ** (n - 1))
     re_t = []
     for t in tubes:
         u_t = U * w * b / (np.pi * t.radius**2)

@@ -28,6 +28,10 @@ Optional::
     video_inlet_offset_m  distance from the inlet to the frame's inlet-side edge (default 0)
     video_px_per_m        the rendering's scale, when known (default: from the channel walls,
                           as for a recording)
+    front_model           attribute: "quasi-steady" (default: the lumped runs, an sph run with
+                          the quasi-steady inlet) or "inertia": the trace carries the liquid's
+                          inertia and the entrance losses of frontrheo.inertia's balance, from
+                          rest at x0_m at t0_s (an sph run with the experiment's inlet)
 
 Any other root attribute is kept in :attr:`RunFile.extra` (solver parameters, ...).
 :func:`write_run` writes atomically (temporary file + rename); :func:`write_contract`
@@ -54,7 +58,9 @@ FLUID_MODELS = {"newtonian": ("viscosity_Pa_s",), "power-law": ("K_Pa_sn", "n")}
 MAX_SAMPLES = 1_000_000
 MAX_VIDEO_BYTES = 4 << 30
 OPTIONAL_ATTRS = ("x0_m", "t0_s", "video_path", "video_fps", "video_t0_s", "video_inlet_offset_m",
-                  "video_px_per_m")
+                  "video_px_per_m", "front_model")
+#: what a run's trace carries (attribute front_model)
+RUN_FRONT_MODELS = ("quasi-steady", "inertia")
 
 
 @dataclass(frozen=True)
@@ -89,8 +95,11 @@ class RunFile:
     rendering: Rendering | None = None
     extra: dict[str, Any] = field(default_factory=dict)
     source: Path | None = None
+    front_model: str = "quasi-steady"
 
     def __post_init__(self):
+        if self.front_model not in RUN_FRONT_MODELS:
+            raise RunFileError(f"front_model must be one of {', '.join(RUN_FRONT_MODELS)}, got {self.front_model!r}")
         _check_trace(np.asarray(self.t_s, float), np.asarray(self.x_m, float), self.x_err_m)
         _check_fluid(self.fluid)
         Channel(self.height_m, self.width_m)  # validates the geometry (SetupError)
@@ -106,15 +115,18 @@ class RunFile:
 
     def setup(self, **overrides):
         """The :class:`~frontrheo.config.Setup` of this run (fluid model left to "auto",
-        decided from the trace exactly as for a recording) in the quasi-steady front model, that
-        of the lumped runs and of an sph run's inlet, which feeds the channel at the tube's
-        quasi-steady drop; ``overrides`` replace fields."""
+        decided from the trace exactly as for a recording) in the front model its trace
+        carries: quasi-steady (the lumped runs, an sph run with the quasi-steady inlet), or for
+        ``front_model`` "inertia" "auto" at the fluid's density, as a recording (an sph run with
+        the experiment's inlet); ``overrides`` replace fields."""
         from .config import Setup
 
         gamma, theta = self.fluid.get("surface_tension_N_m"), self.fluid.get("contact_angle_deg")
         kwargs = dict(height=self.height_m, width=self.width_m, pressure=self.pressure_Pa,
                       tubes=tuple(self.tube), surface_tension=gamma,
                       contact_angle=None if theta is None else math.radians(theta), front_model="quasi-steady")
+        if self.front_model == "inertia":
+            kwargs.update(front_model="auto", density=self.fluid.get("density_kg_m3"))
         kwargs.update(overrides)
         return Setup(**kwargs).checked()
 
@@ -139,6 +151,7 @@ def write_contract(h5, run: RunFile) -> None:
     a["fluid"] = json.dumps(run.fluid)
     a["generator"], a["version"] = run.generator, run.version
     a["x0_m"], a["t0_s"] = run.x0_m, run.t0_s
+    a["front_model"] = run.front_model
     r = run.rendering
     if r is not None:
         a["video_fps"], a["video_t0_s"], a["video_inlet_offset_m"] = r.fps, r.t0_s, r.inlet_offset_m
@@ -202,7 +215,8 @@ def read_run(path: str | Path) -> RunFile:
                        float(attrs["width_m"]), float(attrs["pressure_Pa"]), tube, _json(attrs, "fluid", path),
                        str(attrs["generator"]), str(attrs["version"]), err, float(attrs.get("x0_m", 0.0)),
                        float(attrs.get("t0_s", 0.0)), rendering,
-                       {k: v for k, v in attrs.items() if k not in known}, path)
+                       {k: v for k, v in attrs.items() if k not in known}, path,
+                       str(attrs.get("front_model", "quasi-steady")))
         check_filling(run.x_m)
         return run
     except (RunFileError, SetupError) as exc:

@@ -31,10 +31,14 @@ from .errors import SetupError
 @dataclass(frozen=True)
 class Channel:
     """Straight rectangular channel: ``height`` b and ``width`` w in m (b ≤ w is not
-    required; α is always the smaller over the larger side)."""
+    required; α is always the smaller over the larger side). ``side_walls`` False is a 2-D
+    slice of it (sph2d): a channel without side walls, whose flow is the slit's (f = 1, its
+    entrance that of plates) while its tubes still carry Q = w b U (docs/physics.md "The
+    channel scene")."""
 
     height: float
     width: float
+    side_walls: bool = True
 
     def __post_init__(self):
         for name in ("height", "width"):
@@ -49,12 +53,12 @@ class Channel:
 
     @property
     def f(self) -> float:
-        """Aspect-ratio factor f(α) of :func:`aspect_factor` (Newtonian, φ at n = 1)."""
-        return aspect_factor(self.alpha)
+        """Aspect-ratio factor f(α) of :func:`aspect_factor` (Newtonian, φ at n = 1); 1 without side walls."""
+        return aspect_factor(self.alpha) if self.side_walls else 1.0
 
     def flow_factor(self, n: float) -> float:
-        """Power-law duct factor φ(α, n) of :func:`flow_factor`."""
-        return flow_factor(self.alpha, n)
+        """Power-law duct factor φ(α, n) of :func:`flow_factor`; 1 without side walls."""
+        return flow_factor(self.alpha, n) if self.side_walls else 1.0
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ its rendering parameters (``video_path``, ``video_fps``, ``video_t0_s``,
 
 Beside the video goes its sidecar TOML (``run.toml`` beside ``run.avi``, the setup keys of
 :mod:`frontrheo.config`): the setup ``frontrheo compare`` analyses the video with
-(:func:`frontrheo.compare.analysis_setup`, a 2-D slice's equivalent wide channel included),
+(:func:`frontrheo.compare.analysis_setup`, a 2-D slice as the channel without side walls),
 in SI units with every digit, so that ``frontrheo analyze run.avi`` needs no flags and gives
 compare's image-pipeline estimate. Its first line marks it as sph render's: an existing
 video or sidecar is replaced only where that mark says sph render wrote it.
@@ -272,7 +272,7 @@ def sidecar_text(run: RunFile, r: Rendering, run_name: str, particles: bool = Fa
     lines.append("# frames drawn from the run's particles (sph.particle_view)" if particles else
                  "# frames drawn from the run's x(t) trace (frontrheo.synthetic)")
     if run.generator == "sph-2d":
-        lines.append("# a 2-D slice: the equivalent wider channel of frontrheo.compare.analysis_setup"
+        lines.append("# a 2-D slice: the channel without side walls of frontrheo.compare.analysis_setup"
                      + (f"; the video shows the slice, {run.height_m * 1e6:g} um high" if particles else ""))
     keys = {"height": q(s.height, "m"), "width": q(s.width, "m")}
     if s.pressure is not None:
@@ -283,6 +283,10 @@ def sidecar_text(run: RunFile, r: Rendering, run_name: str, particles: bool = Fa
         keys["contact_angle"] = q(s.contact_angle, "rad")
     keys.update(fps=repr(float(s.fps)), scale=q(s.scale, "px/m"), inlet_offset=q(s.inlet_offset, "m"),
                 front_model=f'"{s.front_model}"')
+    if s.density is not None:
+        keys["density"] = q(s.density, "kg/m^3")
+    if not s.side_walls:
+        keys["side_walls"] = "false"
     return "\n".join(lines + [f"{k} = {v}" for k, v in keys.items()]) + "\n"
 
 

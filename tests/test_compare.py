@@ -171,7 +171,7 @@ def test_cli_bad_input_is_one_line(tmp_path, lumped, capsys, args, message):
 
 
 def test_slice_run_leaves_the_experiments_in_their_real_channel(tmp_path, lumped):
-    """sph-2d runs are analysed as a wide channel; experiments keep the run's w × b."""
+    """sph-2d runs are analysed as the channel without side walls; experiments keep the run's w × b."""
     run, _ = lumped
     exact = pd.DataFrame({"t_s": run.t_s[::5], "x_mm": run.x_m[::5] * 1e3})  # a perfect recording
     exact.to_csv(tmp_path / "front.csv", index=False)
@@ -180,4 +180,5 @@ def test_slice_run_leaves_the_experiments_in_their_real_channel(tmp_path, lumped
     assert pairs.loc["exp vs theory", "r_squared"] == pytest.approx(1.0, abs=1e-9)
     exp = comp.estimates.set_index("source").loc[f"exp {tmp_path.name}"]  # named after front.csv's folder
     assert exp["eta_mPa_s"] == pytest.approx(1.0, rel=1e-4)
-    assert comp.setup.width > 1.0 and comp.exp[tmp_path.name].setup.width == 1e-3
+    assert not comp.setup.side_walls and comp.setup.width == 1e-3
+    assert comp.exp[tmp_path.name].setup.side_walls and comp.exp[tmp_path.name].setup.width == 1e-3

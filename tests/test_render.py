@@ -164,3 +164,23 @@ def test_render_imports_no_taichi(tmp_path):
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
+
+
+def test_a_slice_sidecar_reads_back_as_the_setup_compare_analyses_it_with(tmp_path):
+    """The sidecar of an sph2d run that carries inertia holds the channel without side walls
+    and the fluid's density: frontrheo analyze reads back compare's analysis_setup exactly."""
+    import tomllib
+    from dataclasses import replace
+
+    from frontrheo.compare import analysis_setup
+    from frontrheo.config import build_setup
+    from frontrheo.runfile import Rendering
+    from sph.render import sidecar_text
+
+    run = lumped_run(np.linspace(0, 0.03, 40), 300e-6, 1e-3, 500.0, (Tube(0.01, 250e-6),),
+                     {"model": "newtonian", "viscosity_Pa_s": 1e-3, "density_kg_m3": 998.0})
+    run = replace(run, generator="sph-2d", front_model="inertia")
+    r = Rendering(fps=2000.0, path=tmp_path / "run.avi", inlet_offset_m=1e-4, px_per_m=2e5)
+    back = build_setup(tomllib.loads(sidecar_text(run, r, "run.h5")))
+    expected = analysis_setup(run, fps=r.fps, inlet_offset=r.inlet_offset_m, scale=r.px_per_m)
+    assert back == expected and not back.side_walls and back.density == 998.0 and back.front_model == "auto"

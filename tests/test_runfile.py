@@ -1,5 +1,6 @@
 """run.h5 contract: round trip, required keys, bad traces, the lumped generator."""
 import json
+from dataclasses import replace
 import math
 
 import h5py
@@ -25,14 +26,14 @@ def test_round_trip_keeps_every_field(tmp_path, run):
                        "sph-2d", "0.3", x_err_m=np.full(len(run.t_s), 1e-6), x0_m=1e-4, t0_s=0.002,
                        rendering=Rendering(fps=500.0, path="run.avi", t0_s=-0.02, inlet_offset_m=3e-4,
                                            px_per_m=1e5),
-                       extra={"particle_spacing_m": 1e-5, "solver": {"c0": 10.0}})
+                       extra={"particle_spacing_m": 1e-5, "solver": {"c0": 10.0}}, front_model="inertia")
     back = read_run(write_run(tmp_path / "run.h5", rendered))
     np.testing.assert_array_equal(back.t_s, run.t_s)
     np.testing.assert_array_equal(back.x_m, run.x_m)
     np.testing.assert_array_equal(back.x_err_m, rendered.x_err_m)
     assert (back.height_m, back.width_m, back.pressure_Pa, back.tube) == (150e-6, 1e-3, 500.0, TUBE)
     assert back.fluid == WATER and (back.generator, back.version) == ("sph-2d", "0.3")
-    assert (back.x0_m, back.t0_s) == (1e-4, 0.002)
+    assert (back.x0_m, back.t0_s, back.front_model) == (1e-4, 0.002, "inertia")
     assert back.rendering == Rendering(500.0, tmp_path / "run.avi", -0.02, 3e-4, 1e5)
     assert back.extra == {"particle_spacing_m": 1e-5, "solver": json.dumps({"c0": 10.0})}
     assert not list(tmp_path.glob(".*")), "no temporary file left behind"
@@ -46,6 +47,10 @@ def test_setup_and_trace(run):
     trace = run.trace()
     assert len(trace) == 101 and np.all(trace.x_err == 0)
     assert run.K_n == (1.0e-3, 1.0)
+    # a lumped run is quasi-steady; one that carries inertia is analysed with it, at its density
+    assert (setup.front_model, setup.density) == ("quasi-steady", None)
+    inertial = replace(run, front_model="inertia").setup()
+    assert (inertial.front_model, inertial.density) == ("auto", 998.0)
 
 
 def test_lumped_closed_form_is_physics_md_newtonian_front(run):
@@ -100,6 +105,7 @@ def test_unreadable_and_malformed_files(tmp_path, run):
     ("tube", "[{length_m: 1}", "tube is not valid JSON"),
     ("video_path", "run.avi", "video_fps"),  # a video needs its frame rate
     ("height_m", -1.0, "height must be positive"),  # the channel geometry is checked
+    ("front_model", "inertial", "front_model must be one of"),
 ])
 def test_bad_attribute_is_rejected(tmp_path, run, attribute, value, message):
     path = write_run(tmp_path / "run.h5", run)
@@ -111,6 +117,9 @@ def test_bad_attribute_is_rejected(tmp_path, run, attribute, value, message):
 
 def test_channel_aspect_ratio():
     assert Channel(150e-6, 1e-3).alpha == 0.15
+    # a 2-D slice is the channel without side walls: the slit's flow, the same α
+    slit = Channel(150e-6, 1e-3, side_walls=False)
+    assert (slit.f, slit.flow_factor(0.6), slit.alpha) == (1.0, 1.0, 0.15)
 
 
 @pytest.mark.parametrize("change, message", [
