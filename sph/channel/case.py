@@ -6,6 +6,7 @@
     end_position = "4mm"         # stop when the front reaches this, or/and
     end_time = "80ms"            # stop at this time (at least one of the two)
     start_position = "0.2mm"     # optional: channel prefilled to x0, moving at the lumped U(x0)
+                                 # (at rest with inlet = "experiment")
                                  # (default 0 with a tube; 15 % of the end without: U(0) = ∞)
 
     [channel]
@@ -14,6 +15,9 @@
     length = "5mm"               # channel length (≥ end_position)
     pressure = "300Pa"           # ΔP: the experiment's inlet gauge pressure
     tube = ["2cm:250um"]         # inlet tube segments LENGTH:RADIUS ([] for none)
+    inlet = "experiment"         # optional: the tube's and port's inertia and kinetic energy in the
+                                 #   inlet pressure, the liquid at rest until the drive is applied at
+                                 #   t = 0 (sph.channel.inlet); default "quasi-steady"
 
     [fluid]
     model = "newtonian"          # or "power-law"
@@ -64,6 +68,7 @@ log = logging.getLogger(__name__)
 
 MODELS = ("lumped", "sph2d", "sph3d")
 FRONTS = ("leading-edge", "volume")
+INLETS = ("quasi-steady", "experiment")
 SURFACE_FORCES = ("csf", "none")
 #: bounds of the channel quantities beyond those of sph.case_limits (SI)
 MAX_PRESSURE = 1e7  # Pa
@@ -165,10 +170,14 @@ def _run_keys(data: dict, source: str) -> tuple:
 def _geometry(data: dict, source: str) -> ChannelGeometry:
     """[channel]: the channel's cross-section and length, the pressure and the inlet tubes."""
     where = f"{source}: [channel]"
-    ch = _table(data, "channel", {"height", "width", "length", "pressure", "tube"}, source)
+    ch = _table(data, "channel", {"height", "width", "length", "pressure", "tube", "inlet"}, source)
     tubes = _tubes(ch.get("tube", []), where)
+    inlet = ch.get("inlet", "quasi-steady")
+    if inlet not in INLETS:
+        raise CaseError(f"{where}: inlet must be one of {', '.join(INLETS)}, got {inlet!r}")
     geometry = ChannelGeometry(_q(ch, "height", "length", where), _q(ch, "width", "length", where),
-                               _q(ch, "length", "length", where), _q(ch, "pressure", "pressure", where), tubes)
+                               _q(ch, "length", "length", where), _q(ch, "pressure", "pressure", where), tubes,
+                               inlet)
     for name in ("height", "width", "length"):
         check_range(where, name, getattr(geometry, name), 0.0, MAX_LENGTH, "m", above=True)
     check_range(where, "pressure", geometry.pressure, -MAX_PRESSURE, MAX_PRESSURE, "Pa")

@@ -9,18 +9,30 @@ Q = w b U). Then, from x0 = 0 at t = 0 with p = 1 + 1/n,
 
     x(t) = ([c_tᵖ + p c_ch (drive/K)^(1/n) t]^(1/p) − c_t) / c_ch,
     U(x) = (drive / (K (c_t + c_ch x)))^(1/n).
+
+The experiment's inlet (sph.channel.inlet) follows frontrheo.inertia's balance instead, for
+the channel the scene simulates (a slice: the channel without side walls), from rest:
+:func:`experiment`, :func:`inlet_balance` (its terms upstream of the channel) and
+:func:`inertial_front`.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 
+from frontrheo import inertia
 from frontrheo.theory import (Channel, column_position, column_time, column_velocity, pressure_drops,
                               resistance_coefficients)
 
 
+def simulated(channel: Channel, slice_: bool) -> Channel:
+    """The channel the scene simulates: a slice is the channel without side walls."""
+    return replace(channel, side_walls=False) if slice_ else channel
+
+
 def coefficients(n: float, channel: Channel, tubes, slice_: bool = False) -> tuple[float, float]:
-    c_t, c_ch = resistance_coefficients(n, channel, tubes)
-    return c_t, c_ch * (channel.flow_factor(n) ** n if slice_ else 1.0)
+    return resistance_coefficients(n, simulated(channel, slice_), tubes)
 
 
 def front(t, drive: float, K: float, n: float, channel: Channel, tubes=(), slice_: bool = False):
@@ -45,6 +57,43 @@ def acceleration(x, drive: float, K: float, n: float, channel: Channel, tubes=()
     return -c_ch * u * u / (n * resistance)
 
 
+def experiment(n: float, channel: Channel, tubes, slice_: bool, density: float) -> inertia.Lumped:
+    """The coefficients of frontrheo.inertia's balance for the simulated channel."""
+    return inertia.lumped(n, simulated(channel, slice_), tubes, inertia.Inertia(density))
+
+
+@dataclass(frozen=True)
+class InletBalance:
+    """What the inlet spends upstream of the channel (sph.channel.inlet): K Uⁿ c_up + ½ρ
+    E_up U² + ρ M_up dU/dt, with the scene's channel coefficient c_ch."""
+
+    experiment: bool
+    c_up: float  # [m^-n]
+    c_ch: float  # [m^-(n+1)]
+    mass_up: float = 0.0  # [m]
+    kinetic_up: float = 0.0
+
+
+def inlet_balance(inlet: str, n: float, channel: Channel, tubes, slice_: bool, density: float) -> InletBalance:
+    """The inlet's terms: ``"quasi-steady"``, the tube's viscous drop (c_t, with the scene's
+    c_ch); ``"experiment"``, frontrheo.inertia's balance less what the particles resolve in the
+    channel (its column's inertia, viscous drop and development loss K(∞)_ch ½ρU²): c_up =
+    c_t* + c_ch ΔL_ch, M_up = M(0), E_up = E − K(∞)_ch."""
+    if inlet == "quasi-steady":
+        return InletBalance(False, *coefficients(n, channel, tubes, slice_))
+    coef = experiment(n, channel, tubes, slice_, density)
+    development = inertia.channel_entrance(inertia.entrance_alpha(simulated(channel, slice_))) - 1.0
+    return InletBalance(True, coef.c_t + coef.c_ch * coef.dl_ch, coef.c_ch, coef.mass, coef.kinetic - development)
+
+
+def inertial_front(t, drive: float, K: float, n: float, channel: Channel, tubes, slice_: bool, density: float,
+                   x0: float = 0.0):
+    """x(t) [m] of frontrheo.inertia's balance for the simulated channel from rest at x0 at t = 0
+    (the experiment's inlet)."""
+    return inertia.integrate(t, drive, K, n, simulated(channel, slice_), tubes, inertia.Inertia(density), 0.0,
+                             x0, 0.0)[0]
+
+
 def tube_drop(U: float, K: float, n: float, channel: Channel, tubes) -> float:
     """The tube's lumped drop [Pa] at column velocity U (signed like U)."""
     if not tubes:
@@ -57,7 +106,8 @@ def inertial_peak(drive: float, K: float, n: float, channel: Channel, tubes, sli
     """(peak U [m/s], x at the peak [m]) of a column of initial length ``column`` [m]
     started at rest: ρ (column + x) dU/dt = drive − K Uⁿ (c_t + c_ch x). An estimate for
     the sound speed and the shear-rate range of a run without a tube (whose lumped U is
-    infinite at x = 0); with a tube the run starts at the lumped U(0), the peak."""
+    infinite at x = 0); with a tube the lumped U(0), the peak of the quasi-steady column and
+    a bound of the column started at rest."""
     c_t, c_ch = coefficients(n, channel, tubes, slice_)
     if c_t > 0:
         return float(velocity(0.0, drive, K, n, channel, tubes, slice_)), 0.0

@@ -54,7 +54,10 @@ the buffer moves as a plug at the lumped U(x0) and the channel is prefilled to x
 slit profile of the fluid (power law n) at that U, so that p_in starts at its lumped value
 instead of the full ΔP. With a tube x0 defaults to 0; without one U(0) is infinite and x0
 defaults to 15 % of the end position. The trace's clock is the lumped model's: it starts at
-t0 = t_lumped(x0), the time the lumped front takes to reach x0. The buffer's length is the length the run will fill plus a margin.
+t0 = t_lumped(x0), the time the lumped front takes to reach x0. With the experiment's inlet
+(``[channel] inlet = "experiment"``, sph.channel.inlet) the liquid is at rest instead (the
+channel prefilled to x0) and the drive is applied at t0 = 0. The buffer's length is the
+length the run will fill plus a margin.
 """
 from __future__ import annotations
 
@@ -127,13 +130,14 @@ class Channel(Scene):
         if x0 is None:
             x0 = 0.0 if g.tubes else START_FRACTION * self.x_end
         self.x0 = _round_to(x0, ds)
-        self.t0 = float(self.lumped_time(self.x0))  # trace time of the start
+        self.experiment = g.inlet == "experiment"  # at rest until the drive is applied at t = 0
+        self.t0 = 0.0 if self.experiment else float(self.lumped_time(self.x0))  # trace time of the start
         self.t_end = float(self.lumped_time(self.x_end))
         if case.end_time is not None:
             self.t_end = min(self.t_end, case.end_time)
         self.buffer = _ceil_to((self.x_end - self.x0) * 1.02 + BUFFER_MARGIN_SUPPORTS * 2 * self.h, ds)
         self.tail = _ceil_to(2 * self.h, ds)  # walls behind the buffer's back face
-        self.u0 = 0.0 if not g.tubes and self.x0 == 0 else float(lumped.velocity(
+        self.u0 = 0.0 if self.experiment or not g.tubes and self.x0 == 0 else float(lumped.velocity(
             self.x0, self.drive, self.K, self.n, self.channel, g.tubes, self.slice))
         self.u_peak, _ = (self.u0, 0.0) if self.u0 > 0 else lumped.inertial_peak(self.drive, self.K, self.n, self.channel, g.tubes, self.slice,
                                               fl.density, self.buffer, self.x_end)
@@ -157,9 +161,6 @@ class Channel(Scene):
     def lumped_time(self, x):
         g = self.case.geometry
         return lumped.front_time(x, self.drive, self.K, self.n, self.channel, g.tubes, self.slice)
-
-    def tube_drop(self, u: float) -> float:
-        return lumped.tube_drop(u, self.K, self.n, self.channel, self.case.geometry.tubes)
 
     # ------------------------------------------------------------------ geometry
     def _cross(self):
@@ -252,7 +253,8 @@ class Channel(Scene):
         g = self.case.geometry
         fluid = solver.f.kind.to_numpy() == ParticleType.FLUID
         self.inlet = PressureInlet(solver.f, self.drive, self.K, self.n,
-                                   lumped.coefficients(self.n, self.channel, g.tubes, self.slice),
+                                   lumped.inlet_balance(g.inlet, self.n, self.channel, g.tubes, self.slice,
+                                                        self.fluid.density),
                                    self.area, self.spacing, float(solver.f.mass.to_numpy()[fluid].sum()),
                                    self.fluid.density)
         self.edge = LeadingEdge(solver.f, self.spacing, self.length + 4 * self.h, self._cross())
@@ -289,7 +291,9 @@ class Channel(Scene):
             "slip_wall_particles": float(self.slip.count()) if self.slip is not None else 0.0,
             "inlet_pressure_Pa": inlet["p_in"], "inlet_pressure_mean_Pa": inlet["p_in_mean"],
             "inlet_probe_mean_Pa": inlet["p_probe_mean"], "inlet_probe_Pa": inlet["p_probe"],
-            "inlet_acceleration_m_per_s2": inlet["a_in"], "tube_drop_Pa": self.tube_drop(U),
+            "inlet_acceleration_m_per_s2": inlet["a_in"], "tube_drop_Pa": inlet["viscous"],
+            "inlet_kinetic_drop_Pa": inlet["kinetic"], "inlet_inertia_drop_Pa": inlet["inertia"],
+            "inlet_column_m": inlet["column"], "inlet_feedforward_m_per_s2": inlet["a_ff"],
             "buffer_velocity_m_per_s": U, "flow_rate_m3_per_s": U * g.height * g.width,
             "buffer_mass_kg": inlet["mass"], "buffer_back_m": inlet["x_back"],
             "reynolds": self.fluid.density * abs(U) * g.height / mu,

@@ -21,6 +21,7 @@ class ChannelGeometry:
     length: float
     pressure: float
     tubes: tuple[Tube, ...] = ()
+    inlet: str = "quasi-steady"  # or "experiment" (sph.channel.inlet)
 
     @property
     def channel(self) -> Channel:
@@ -116,7 +117,7 @@ class ChannelCase:
             "case_end_position_m": self.end_position or nan,
             "case_start_position_m": nan if self.start_position is None else self.start_position,
             "case_height_m": g.height, "case_width_m": g.width, "case_length_m": g.length,
-            "case_pressure_Pa": g.pressure,
+            "case_pressure_Pa": g.pressure, "case_inlet": g.inlet,
             "case_tube_length_m": [t.length for t in g.tubes] or [nan],
             "case_tube_radius_m": [t.radius for t in g.tubes] or [nan],
             "case_fluid_model": f.model, "case_fluid_K_Pa_sn": f.K, "case_fluid_n": f.n,

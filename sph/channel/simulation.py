@@ -127,7 +127,9 @@ class ChannelSimulation:
             "shear_rate_max_1_s": scene.shear_rate_range[1] if n != 1 else math.nan,
             "viscosity_max_Pa_s": scene.viscosity_max,
             "viscosity_min_Pa_s": K * scene.shear_rate_range[1] ** (n - 1.0) if n != 1 else K,
-            "inlet": "body-force buffer (sph.inlet), p_in = ΔP + p_c − ΔP_tube(Q)",
+            "inlet": ("body-force buffer (sph.channel.inlet), p_in = ΔP + p_c − ΔP_tube(Q)"
+                      if case.geometry.inlet == "quasi-steady" else "body-force buffer (sph.channel.inlet), the "
+                      "experiment's: p_in = ΔP + p_c less frontrheo.inertia's terms upstream of x = 0, from rest"),
             "meniscus": ("shape resolved: continuum surface force of γ_p, square to the walls (sph.wetting); "
                          "p_c added to the inlet pressure" if gamma > 0
                          else "not resolved: p_c added to the inlet pressure"),
@@ -217,8 +219,11 @@ class ChannelSimulation:
         case, g = self.case, self.case.geometry
         edge, volume = np.array(trace.edge), np.array(trace.volume)
         x_m = volume if case.output.front == "volume" else edge
+        from_rest = g.inlet == "experiment"  # frontrheo.inertia's balance from rest at x0, t = 0
         run = RunFile(np.array(trace.t), x_m, g.height, g.width, g.pressure, g.tubes,
-                      case.fluid.contract(), case.generator, __version__)
+                      case.fluid.contract(), case.generator, __version__,
+                      x0_m=self.scene.x0 if from_rest else 0.0,
+                      front_model="inertia" if from_rest else "quasi-steady")
         write_contract(file, run)
         file.create_dataset("trace/x_volume_m", data=volume)
         file.create_dataset("trace/x_edge_m", data=edge)
