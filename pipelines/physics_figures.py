@@ -19,11 +19,12 @@
 * pressures — renders of one fluid at 300/400/500 Pa with p_c = 2γ cos θ (1/b + 1/w) in their
   fronts but not in their setups, fitted together (frontrheo.group_fit): η and p_c;
 * sph2d — the inertial case as an sph2d run (sph/cases/channel/water_300um.toml at 500 Pa behind
-  1 cm of tube, to 2 mm; ~40 s on two cores): its leading edge against the slice's quasi-steady
-  front and the lumped balance with the channel's inertia, and with its entrance loss
-  K(∞)·½ρU² (the run's inlet feeds the channel from a moving buffer and drops the tube's
-  pressure quasi-steadily: it has neither the tube's inertia nor the kinetic energy drawn from
-  rest, so only the channel's terms can be compared).
+  1 cm of tube, to 2 mm, with the experiment's inlet: the tube's and the port's inertia and
+  kinetic energy, from rest; ~30 s on two cores), analysed through its trace (the leading
+  edge) and through its column (the volume front) as `frontrheo compare` does: η with inertia
+  modelled and quasi-steady, against the case's 1 mPa·s; and each front's rms against
+  frontrheo.inertia's balance with the channel's development loss K(∞), with Shah's
+  developing-flow K(x⁺) instead, and with none.
 """
 from __future__ import annotations
 
@@ -197,15 +198,14 @@ def pressures() -> dict:
 def sph2d(out: Path) -> dict:
     import subprocess
 
-    from scipy.integrate import solve_ivp
+    import h5py
 
     from frontrheo.compare import analysis_setup
-    from frontrheo.inertia import ADDED_LENGTH, Lumped, acceleration, channel_entrance
     from frontrheo.runfile import read_run
-    from frontrheo.theory import resistance_coefficients, front_position
 
     case = (ROOT / "sph" / "cases" / "channel" / "water_300um.toml").read_text()
-    for old, new in (('pressure = "300Pa"', 'pressure = "500Pa"'), ('tube = ["2cm:250um"]', 'tube = ["1cm:250um"]'),
+    for old, new in (('pressure = "300Pa"', 'pressure = "500Pa"'),
+                     ('tube = ["2cm:250um"]', 'tube = ["1cm:250um"]\ninlet = "experiment"        # sph.channel.inlet'),
                      ('end_position = "4mm"', 'end_position = "2mm"'), ('length = "5mm"', 'length = "3mm"')):
         case = case.replace(old, new)
     out.mkdir(parents=True, exist_ok=True)
@@ -217,25 +217,57 @@ def sph2d(out: Path) -> dict:
                     "--quiet"], check=True, cwd=ROOT)
     wall = time.perf_counter() - started
     run = read_run(run_path)
-    s = analysis_setup(run)
-    t, x = run.t_s, run.x_m
-    rho = run.fluid["density_kg_m3"]
-    c_t, c_ch = resistance_coefficients(1.0, s.channel, s.tubes)
-    u0 = s.drive / (1e-3 * c_t)  # the run starts at the lumped U(0)
+    with h5py.File(run_path, "r") as f:
+        fronts = {"leading edge (the trace)": run.x_m, "column (volume)": f["trace/x_volume_m"][()]}
+    setup = analysis_setup(run)  # the channel without side walls, inertia at the fluid's density
+    eta, t = run.K_n[0], run.t_s
+    result = {"wall_s": wall, "steps": len(t) - 1}
+    for name, x in fronts.items():
+        fits = analyze_trace(FrontTrace(np.arange(len(t)), t, x, np.zeros_like(t)), setup).fits
+        result[name] = {"eta_error_inertia": fits["newtonian"].params["eta"] / eta - 1,
+                        "eta_error_quasi_steady": fits["newtonian_quasi_steady"].params["eta"] / eta - 1,
+                        "rms_um": {k: float(np.sqrt(np.mean((m - x) ** 2)) * 1e6)
+                                   for k, m in _channel_entrances(t, setup).items()}}
+    print(f"sph2d inertial case ({wall:.0f} s wall, {len(t) - 1} steps to {run.x_m[-1] * 1e3:.1f} mm, the "
+          "experiment's inlet from rest):")
+    for name, r in ((k, v) for k, v in result.items() if isinstance(v, dict)):
+        print(f"  {name}: η {r['eta_error_inertia']:+.2%} off with inertia modelled, quasi-steady "
+              f"{r['eta_error_quasi_steady']:+.1%}; rms against the balance with the channel's entrance "
+              + ", ".join(f"{k} {v:.1f} µm" for k, v in r["rms_um"].items()))
+    return result
 
-    def balance(kinetic):
-        coef = Lumped(c_t, c_ch, 0.0, ADDED_LENGTH * 0.5 * s.height, kinetic)
-        sol = solve_ivp(lambda _t, y: [y[1], acceleration(y[0], y[1], s.drive, 1e-3, 1.0, coef, rho)],
-                        (0.0, t[-1]), [0.0, u0], t_eval=t, rtol=1e-9, atol=[1e-13, 1e-10])
-        return sol.y[0]
 
-    models = {"quasi-steady": front_position(t, s.drive, 1e-3, 1.0, s.channel, s.tubes),
-              "channel inertia": balance(0.0),
-              "channel inertia and entrance K(∞)": balance(channel_entrance(0.0) - 1.0)}
-    rms = {k: float(np.sqrt(np.mean((m - x) ** 2)) * 1e6) for k, m in models.items()}
-    print(f"sph2d inertial case ({wall:.0f} s wall, {len(t)} steps to {x[-1] * 1e3:.1f} mm): its leading edge "
-          "against " + ", ".join(f"{k} (rms {v:.1f} µm)" for k, v in rms.items()))
-    return {"wall_s": wall, "rms_um": rms}
+def _channel_entrances(t, setup: Setup) -> dict:
+    """x(t) [m] of frontrheo.inertia's balance for ``setup`` (η = 1 mPa·s) from rest at t = 0,
+    with the channel's development loss K(∞)·½ρU² (as frontrheo has it), with Shah's (1978)
+    developing-flow K(x⁺) between plates (x⁺ = x/(D_h Re), f Re = 24, K(∞) = 0.674,
+    C = 2.9e-5) instead, and with none (the channel's entrance 1·½ρU² alone)."""
+    from dataclasses import replace
+
+    from scipy.integrate import solve_ivp
+
+    from frontrheo.inertia import channel_entrance, lumped
+
+    rho, eta, d_h = setup.density, 1e-3, 2 * setup.height
+    coef = lumped(1.0, setup.channel, setup.tubes, Inertia(rho))
+    k_inf = channel_entrance(0.0) - 1.0
+
+    def shah(x, u):
+        xp = max(x, 1e-12) * eta / (rho * max(u, 1e-12) * d_h**2)
+        lead = 3.44 / np.sqrt(xp)
+        return 4 * xp * (lead + (24.0 + 0.674 / (4 * xp) - lead) / (1 + 2.9e-5 / xp**2) - 24.0)
+
+    def front(development):
+        plain = replace(coef, kinetic=coef.kinetic - k_inf)
+
+        def rhs(_t, y):
+            kinetic = plain.kinetic + development(y[0], y[1])
+            spent = plain.viscous(y[0], y[1], eta, 1.0) + 0.5 * rho * kinetic * y[1] * abs(y[1])
+            return [y[1], (setup.drive - spent) / (rho * (plain.mass + y[0]))]
+
+        return solve_ivp(rhs, (0.0, t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-9, atol=[1e-13, 1e-10]).y[0]
+
+    return {"K(∞)": front(lambda x, u: k_inf), "Shah's K(x⁺)": front(shah), "none": front(lambda x, u: 0.0)}
 
 
 def main() -> None:
