@@ -20,7 +20,7 @@
   fronts but not in their setups, fitted together (frontrheo.group_fit): η and p_c;
 * sph2d — the inertial case as an sph2d run (sph/cases/channel/water_300um.toml at 500 Pa behind
   1 cm of tube, to 2 mm, with the experiment's inlet: the tube's and the port's inertia and
-  kinetic energy, from rest; ~30 s on two cores), analysed through its trace (the leading
+  kinetic energy, from rest; at 15 and 10 µm, ~2 min on two cores), analysed through its trace (the leading
   edge) and through its column (the volume front) as `frontrheo compare` does: η with inertia
   modelled and quasi-steady, against the case's 1 mPa·s; and each front's rms against
   frontrheo.inertia's balance with the channel's development loss K(∞), with Shah's
@@ -195,7 +195,24 @@ def pressures() -> dict:
     return out
 
 
+#: the particle spacings of the sph2d figure: 20 and 30 particles across the height
+SPH2D_SPACINGS = ("15um", "10um")
+
+
 def sph2d(out: Path) -> dict:
+    case = (ROOT / "sph" / "cases" / "channel" / "water_300um.toml").read_text()
+    for old, new in (('pressure = "300Pa"', 'pressure = "500Pa"'),
+                     ('tube = ["2cm:250um"]', 'tube = ["1cm:250um"]\ninlet = "experiment"        # sph.channel.inlet'),
+                     ('end_position = "4mm"', 'end_position = "2mm"'), ('length = "5mm"', 'length = "3mm"')):
+        case = case.replace(old, new)
+    out.mkdir(parents=True, exist_ok=True)
+    print("sph2d inertial case (the experiment's inlet, from rest), analysed as frontrheo compare does:")
+    return {spacing: _sph2d_run(out, case.replace('spacing = "15um"', f'spacing = "{spacing}"'), spacing)
+            for spacing in SPH2D_SPACINGS}
+
+
+def _sph2d_run(out: Path, case: str, spacing: str) -> dict:
+    """Run ``case`` and analyse its leading edge (the trace) and its column (the volume front)."""
     import subprocess
 
     import h5py
@@ -203,18 +220,13 @@ def sph2d(out: Path) -> dict:
     from frontrheo.compare import analysis_setup
     from frontrheo.runfile import read_run
 
-    case = (ROOT / "sph" / "cases" / "channel" / "water_300um.toml").read_text()
-    for old, new in (('pressure = "300Pa"', 'pressure = "500Pa"'),
-                     ('tube = ["2cm:250um"]', 'tube = ["1cm:250um"]\ninlet = "experiment"        # sph.channel.inlet'),
-                     ('end_position = "4mm"', 'end_position = "2mm"'), ('length = "5mm"', 'length = "3mm"')):
-        case = case.replace(old, new)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "sph2d_inertial.toml").write_text(case)
-    run_path = out / "sph2d_inertial.h5"
+    path = out / f"sph2d_inertial_{spacing}.toml"
+    path.write_text(case)
+    run_path = path.with_suffix(".h5")
     run_path.unlink(missing_ok=True)
     started = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "sph.cli", "run", str(out / "sph2d_inertial.toml"), "-o", str(run_path),
-                    "--quiet"], check=True, cwd=ROOT)
+    subprocess.run([sys.executable, "-m", "sph.cli", "run", str(path), "-o", str(run_path), "--quiet"], check=True,
+                   cwd=ROOT)
     wall = time.perf_counter() - started
     run = read_run(run_path)
     with h5py.File(run_path, "r") as f:
@@ -222,17 +234,15 @@ def sph2d(out: Path) -> dict:
     setup = analysis_setup(run)  # the channel without side walls, inertia at the fluid's density
     eta, t = run.K_n[0], run.t_s
     result = {"wall_s": wall, "steps": len(t) - 1}
+    print(f"  ds = {spacing} ({wall:.0f} s wall, {len(t) - 1} steps to {run.x_m[-1] * 1e3:.1f} mm):")
     for name, x in fronts.items():
         fits = analyze_trace(FrontTrace(np.arange(len(t)), t, x, np.zeros_like(t)), setup).fits
-        result[name] = {"eta_error_inertia": fits["newtonian"].params["eta"] / eta - 1,
-                        "eta_error_quasi_steady": fits["newtonian_quasi_steady"].params["eta"] / eta - 1,
-                        "rms_um": {k: float(np.sqrt(np.mean((m - x) ** 2)) * 1e6)
-                                   for k, m in _channel_entrances(t, setup).items()}}
-    print(f"sph2d inertial case ({wall:.0f} s wall, {len(t) - 1} steps to {run.x_m[-1] * 1e3:.1f} mm, the "
-          "experiment's inlet from rest):")
-    for name, r in ((k, v) for k, v in result.items() if isinstance(v, dict)):
-        print(f"  {name}: η {r['eta_error_inertia']:+.2%} off with inertia modelled, quasi-steady "
-              f"{r['eta_error_quasi_steady']:+.1%}; rms against the balance with the channel's entrance "
+        r = result[name] = {"eta_error_inertia": fits["newtonian"].params["eta"] / eta - 1,
+                            "eta_error_quasi_steady": fits["newtonian_quasi_steady"].params["eta"] / eta - 1,
+                            "rms_um": {k: float(np.sqrt(np.mean((m - x) ** 2)) * 1e6)
+                                       for k, m in _channel_entrances(t, setup).items()}}
+        print(f"    {name}: η {r['eta_error_inertia']:+.2%} off with inertia modelled, quasi-steady "
+              f"{r['eta_error_quasi_steady']:+.1%}; rms against the balance with the channel's development loss "
               + ", ".join(f"{k} {v:.1f} µm" for k, v in r["rms_um"].items()))
     return result
 
