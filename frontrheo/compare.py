@@ -39,7 +39,7 @@ from .groups import estimate_stats, mean_front
 from .jsonable import records
 from .kinematics import FrontTrace
 from .runfile import RunFile, check_filling, read_run, read_video_frames
-from .theory import Tube, front_position, front_time
+from .theory import front_position, front_time
 
 @dataclass
 class Comparison:

@@ -220,7 +220,7 @@ def drive_shares(x, U, accel, drive: float, K: float, n: float, channel: Channel
 
 def reynolds(U, density: float, K: float, n: float, channel: Channel, tubes: Sequence[Tube]):
     """(Re of the channel, Re of each tube) at channel velocity ``U``: ρ U D/η_w with D the
-    hydraulic diameter 2 b w/(b + w) (the tube's 2r) and η_w = K γ̇_wⁿ⁻¹ at the wall shear
+    hydraulic diameter 2 b w/(b + w) (2b without side walls; the tube's 2r) and η_w = K γ̇_wⁿ⁻¹ at the wall shear
     rate of the slit, (2n+1)/(3n) 6U/b, or of the tube, (3n+1)/(4n) 4U_t/r (Metzner–Reed)."""
     b, w = channel.height, channel.width
     U = np.asarray(U, float)
