@@ -129,8 +129,7 @@ class PressureInlet:
         else:
             self.state[12] = 1.0
         x = ti.max((self.fluid_mass - mass) / self.per_length, self.spacing)
-        flow = self.K * ti.pow(ti.abs(u), self.n) * (1.0 if u >= 0.0 else -1.0)  # K Uⁿ, signed
-        viscous = self.c_up * flow
+        viscous = self.c_up * self.K * ti.pow(ti.abs(u), self.n) * (1.0 if u >= 0.0 else -1.0)  # K Uⁿ c_up, signed
         kinetic, inertia, a_ff = 0.0, 0.0, 0.0
         if ti.static(self.experiment):  # the piston of the upstream mass
             kinetic = 0.5 * self.density * self.kinetic_up * u * ti.abs(u)

@@ -32,7 +32,8 @@ def simulated(channel: Channel, slice_: bool) -> Channel:
 
 
 def coefficients(n: float, channel: Channel, tubes, slice_: bool = False) -> tuple[float, float]:
-    return resistance_coefficients(n, simulated(channel, slice_), tubes)
+    c_t, c_ch = resistance_coefficients(n, channel, tubes)
+    return c_t, c_ch * (channel.flow_factor(n) ** n if slice_ else 1.0)
 
 
 def front(t, drive: float, K: float, n: float, channel: Channel, tubes=(), slice_: bool = False):
