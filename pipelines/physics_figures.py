@@ -21,8 +21,8 @@
 * sph2d — the inertial case as an sph2d run (sph/cases/channel/water_300um.toml at 500 Pa behind
   1 cm of tube, to 2 mm, with the experiment's inlet: the tube's and the port's inertia and
   kinetic energy, from rest; at 15 and 10 µm, ~2 min on two cores), analysed through its trace (the leading
-  edge) and through its column (the volume front) as `frontrheo compare` does: η with inertia
-  modelled and quasi-steady, against the case's 1 mPa·s; and each front's rms against
+  edge) and through its column (the volume front) as `frontrheo compare` does, the fluid given
+  as Newtonian: η with inertia modelled and quasi-steady, against the case's 1 mPa·s; and each front's rms against
   frontrheo.inertia's balance with the channel's development loss K(∞), with Shah's
   developing-flow K(x⁺) instead, and with none.
 """
@@ -231,7 +231,7 @@ def _sph2d_run(out: Path, case: str, spacing: str) -> dict:
     run = read_run(run_path)
     with h5py.File(run_path, "r") as f:
         fronts = {"leading edge (the trace)": run.x_m, "column (volume)": f["trace/x_volume_m"][()]}
-    setup = analysis_setup(run)  # the channel without side walls, inertia at the fluid's density
+    setup = analysis_setup(run, fluid="newtonian")  # the channel without side walls, inertia at the fluid's density
     eta, t = run.K_n[0], run.t_s
     result = {"wall_s": wall, "steps": len(t) - 1}
     print(f"  ds = {spacing} ({wall:.0f} s wall, {len(t) - 1} steps to {run.x_m[-1] * 1e3:.1f} mm):")
