@@ -108,7 +108,7 @@ def test_lumped_model_is_the_theory(tmp_path):
 
 
 @pytest.mark.parametrize("n, tubes", [(1.0, (Tube(0.02, 250e-6),)), (0.6, ()), (0.6, (Tube(0.01, 250e-6),))])
-def test_slice_lumped_is_the_wide_channel_of_compare(tmp_path, n, tubes):
+def test_slice_lumped_is_the_channel_without_side_walls_of_compare(tmp_path, n, tubes):
     """sph2d is compared with f = 1: sph.channel.lumped(slice) and compare's analysis_setup agree."""
     from dataclasses import replace
 
@@ -122,9 +122,9 @@ def test_slice_lumped_is_the_wide_channel_of_compare(tmp_path, n, tubes):
     s = analysis_setup(run)
     K = 1e-3 if n == 1 else 0.1
     drive = 300.0 + capillary_pressure(0.07, math.radians(60), Channel(300e-6, 1e-3))
-    assert s.drive == pytest.approx(drive, rel=1e-12)
+    assert s.drive == pytest.approx(drive, rel=1e-12) and s.width == 1e-3 and s.tubes == tubes
     wide = front_position(t, s.drive, K, n, s.channel, s.tubes)
-    np.testing.assert_allclose(wide, lumped.front(t, drive, K, n, Channel(300e-6, 1e-3), tubes, True), rtol=1e-4)
+    np.testing.assert_allclose(wide, lumped.front(t, drive, K, n, Channel(300e-6, 1e-3), tubes, True), rtol=1e-12)
     # and the slice runs ahead of the real channel by its missing side-wall resistance
     assert lumped.front(t[-1], drive, K, n, Channel(300e-6, 1e-3), tubes, True) > \
         lumped.front(t[-1], drive, K, n, Channel(300e-6, 1e-3), tubes, False)
