@@ -17,12 +17,11 @@ import numpy as np
 import pandas as pd
 
 from frontrheo.analysis import analyze_video
+from frontrheo.benchmarks.real_footage import REAL_FOOTAGE as REAL, row_jump_reference
 from frontrheo.config import build_setup
 from frontrheo.synthetic import Look
 from frontrheo.synthetic_conditions import ETA_TRUE, conditions, in_view, render
 
-ROOT = Path(__file__).resolve().parents[1]
-REAL = ROOT / "tests" / "data" / "wettingfront_example.mp4"
 
 
 def condition_row(name: str, look: Look, frames: int, folder: Path) -> dict:
@@ -53,19 +52,10 @@ def _flags(flags: dict) -> str:
 def real_recording() -> dict:
     """The real footage as filmed, with --scale 20px/mm, against the row of the largest
     jump of the row-mean grey level (the footage's own project's tracker)."""
-    import cv2
-
-    cap = cv2.VideoCapture(str(REAL))
-    ref = []
-    while True:
-        ok, frame = cap.read()
-        if not ok:
-            break
-        rows = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY).astype(float).mean(axis=1)
-        ref.append(rows.size - 1 - np.argmax(np.abs(np.diff(rows))))  # px from the bottom edge
+    ref = row_jump_reference(REAL)
     a = analyze_video(REAL, build_setup({"height": "300um", "scale": "20px/mm"}))
     frame = a.track.frame
-    dev = a.track.x_px - np.asarray(ref, float)[frame]
+    dev = a.track.x_px - ref[frame]
     return {"frames": len(ref), "tracked": len(frame), "first": int(frame[0]), "last": int(frame[-1]),
             "median_abs_dev_px": float(np.median(np.abs(dev))), "p95_abs_dev_px": float(np.percentile(np.abs(dev), 95))}
 

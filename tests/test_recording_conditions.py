@@ -1,19 +1,17 @@
 """Recordings as filmed: each condition of frontrheo.synthetic_conditions gives η within 1 %
 with the flags a user passes, and the real footage is followed to its last frame."""
-from pathlib import Path
 
-import cv2
 import numpy as np
 import pytest
 
 from frontrheo.analysis import analyze_video
+from frontrheo.benchmarks.real_footage import REAL_FOOTAGE as REAL, row_jump_reference
 from frontrheo.config import build_setup
 from frontrheo.errors import TrackingError
 from frontrheo.synthetic import Look, render_frames, write_video
 from frontrheo.synthetic_conditions import ETA_TRUE, conditions, in_view, render
 
 LOOK = Look(width_px=640, height_px=480, px_per_m=100e3)
-REAL = Path(__file__).parent / "data" / "wettingfront_example.mp4"
 
 
 @pytest.mark.slow
@@ -36,18 +34,11 @@ def test_real_footage_is_followed_to_its_last_frame():
     """JSS95/WettingFront's sample, as filmed: a front rising through a porous sheet, no
     walls, a brightening background. Its own project's tracker, the row of the largest jump
     of the row-mean grey level, is the reference."""
-    cap = cv2.VideoCapture(str(REAL))
-    ref = []
-    while True:
-        ok, frame = cap.read()
-        if not ok:
-            break
-        rows = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY).astype(float).mean(axis=1)
-        ref.append(rows.size - 1 - np.argmax(np.abs(np.diff(rows))))
+    ref = row_jump_reference(REAL)
     a = analyze_video(REAL, build_setup({"height": "300um", "scale": "20px/mm"}))
     assert a.direction == "up" and not a.track.band.found
     assert a.track.frame[-1] == len(ref) - 1
-    assert np.median(np.abs(a.track.x_px - np.asarray(ref, float)[a.track.frame])) <= 3.0
+    assert np.median(np.abs(a.track.x_px - ref[a.track.frame])) <= 3.0
 
 
 @pytest.mark.slow

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from .real_footage import REAL_FOOTAGE
+
 
 @dataclass(frozen=True)
 class Case:
@@ -225,7 +227,7 @@ def _results(add, assets: Path) -> None:
     add("a receding front", "results", ["analyze", "recede.avi", "--height", "150um", "--pressure", "500Pa",
                                         "--fps", "500", "--scale", "100px/mm"], _copy("recede.avi"), quick=True)
     add("no walls and no scale", "results", ["analyze", "real.mp4", "--height", "300um"],
-        _write("real.mp4", (Path(__file__).resolve().parents[2] / "tests/data/wettingfront_example.mp4").read_bytes()))
+        _write("real.mp4", REAL_FOOTAGE.read_bytes()))
 
 
 def _batch_state(add, assets: Path) -> None:
