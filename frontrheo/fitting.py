@@ -63,10 +63,11 @@ def fit_quality(y, model) -> tuple[float, float]:
     return r2, float(np.mean(resid**2))
 
 
-def finite_residuals(r: np.ndarray) -> np.ndarray:
-    """Residuals with non-finite entries (a model pushed out of its domain by a trial
+def minimise(residual: Callable, params: lmfit.Parameters) -> lmfit.minimizer.MinimizerResult:
+    """The least-squares fit every fit of frontrheo makes (lmfit's Levenberg–Marquardt):
+    ``residual(p)`` with its non-finite entries (a model pushed out of its domain by a trial
     step) replaced by a large penalty, so that the fit steps back instead of aborting."""
-    return np.where(np.isfinite(r), r, 1e6)
+    return lmfit.minimize(lambda p: np.where(np.isfinite(r := residual(p)), r, 1e6), params)
 
 
 #: a reduced χ² below this means residuals far below the stated errors: data the model passes through
@@ -209,7 +210,7 @@ def _front_fit(name: str, trace: FrontTrace, drive: float, channel: Channel, tub
             add_start(p, "x0", x0, np.ptp(x))
             labels_s = {**labels, "x0_q": "x0 [mm]"}
         model = front_model(drive, channel, tubes, inertia, t0, start, fluid)
-        out = lmfit.minimize(lambda q: finite_residuals((model(q, t) - x) * w), p)
+        out = minimise(lambda q: (model(q, t) - x) * w, p)
         if best_out is None or out.chisqr < best_out[0].chisqr:
             best_out = (out, start, labels_s, model)
     out, start, labels_s, model = best_out
@@ -303,9 +304,9 @@ def fit_flow_curve(gamma_a, tau, gamma_rel_err=None, tau_rel_err=None) -> FitRes
     def residual(p):
         sigma = np.sqrt(rt**2 + (p["n"].value * rg) ** 2)
         sigma = np.where(sigma > 0, sigma, 1.0)
-        return finite_residuals((np.log(model(p, gamma_a)) - np.log(tau)) / sigma)
+        return (np.log(model(p, gamma_a)) - np.log(tau)) / sigma
 
-    out = lmfit.minimize(residual, params)
+    out = minimise(residual, params)
     best = out.params
 
     def curve(g=None):
@@ -364,7 +365,7 @@ def fit_front_exponent(trace: FrontTrace, channel: Channel, tubes: Sequence[Tube
         s = np.maximum(tt - t[0] + p["dt0"].value, 0.0)
         return np.exp(p["logA"].value) * s ** p["m"].value
 
-    out = lmfit.minimize(lambda p: finite_residuals((model(p, t) - x) * w), params)
+    out = minimise(lambda p: (model(p, t) - x) * w, params)
     best = out.params
 
     def curve(tt=None):

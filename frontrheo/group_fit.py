@@ -30,7 +30,7 @@ import numpy as np
 from . import water
 from .config import Setup
 from .errors import SetupError
-from .fitting import (add_start, failure_reason, finite_residuals, fit_newtonian_front, fit_quality, front_model,
+from .fitting import (add_start, failure_reason, fit_newtonian_front, fit_quality, front_model, minimise,
                       standard_error, stress_at_reference, x_weights)
 from .inertia import Inertia
 from .inertia_check import density_of
@@ -162,8 +162,8 @@ class _Series:
 
     def residual(self, p: lmfit.Parameters) -> np.ndarray:
         """The weighted residuals of all recordings, one after the other."""
-        return finite_residuals(np.concatenate([(self.member(i, p)(tr.t) - tr.x) * x_weights(tr)
-                                                for i, (tr, _) in enumerate(self.recordings)]))
+        return np.concatenate([(self.member(i, p)(tr.t) - tr.x) * x_weights(tr)
+                               for i, (tr, _) in enumerate(self.recordings)])
 
 
 def _fit(recordings, fluid: str, capillary: str, guess: GroupFit | None = None) -> GroupFit:
@@ -173,7 +173,7 @@ def _fit(recordings, fluid: str, capillary: str, guess: GroupFit | None = None) 
     inertia = None if first.front_model == "quasi-steady" else Inertia(density_of(first)[0])
     pressures = np.array([s.pressure for _, s in recordings], float)
     series = _Series(recordings, pressures, fluid, inertia, first.channel, first.tubes)
-    out = lmfit.minimize(series.residual, _parameters(series, capillary, guess))
+    out = minimise(series.residual, _parameters(series, capillary, guess))
     best = out.params
     curves = tuple(series.member(i, best) for i in range(len(recordings)))
     xs = np.concatenate([tr.x for tr, _ in recordings])
