@@ -109,10 +109,15 @@ def acceleration(x, U, drive: float, K: float, n: float, coef: Lumped, density: 
 def slow_velocity(x: float, drive: float, K: float, n: float, coef: Lumped, density: float) -> float:
     """U [m/s] on the slow manifold at x: the velocity a front that started long ago has there,
     drive = viscous + ½ρEU² + ρ M U dU/dx. Solved on a few points around x, dU/dx from a
-    cubic through them, six passes (each a Newton solve per point, from the previous pass)."""
+    cubic through them, six passes (each a Newton solve per point, from the previous pass).
+    The cubic's least squares is one projection, the same for every pass (the points'
+    offsets in units of ``span`` keep it well conditioned)."""
     span = 0.05 * (coef.mass + x)
     lo = max(x - span, 0.0)
     xs = np.linspace(lo, lo + 2 * span, 9)
+    z = (xs - x) / span
+    cubic = np.linalg.pinv(np.vander(z, 4))  # u's samples -> the cubic's coefficients in z
+    derivative = np.stack([3 * z**2, 2 * z, np.ones_like(z), np.zeros_like(z)], axis=1) @ cubic / span
     u = (drive / (K * (coef.c_t + coef.c_ch * (xs + coef.dl_ch)))) ** (1.0 / n)  # viscous only: a start
     slope = np.zeros_like(xs)
     mass = density * (coef.mass + xs)
@@ -125,8 +130,8 @@ def slow_velocity(x: float, drive: float, K: float, n: float, coef: Lumped, dens
             u = np.maximum(u - step, 0.1 * u)
             if np.all(np.abs(step) <= 1e-13 * u):
                 break
-        slope = np.polyval(np.polyder(np.polyfit(xs - x, u, 3)), xs - x)
-    return float(np.polyval(np.polyfit(xs - x, u, 3), 0.0))
+        slope = derivative @ u
+    return float(cubic[3] @ u)
 
 
 def integrate(t_eval, drive: float, K: float, n: float, channel: Channel, tubes: Sequence[Tube],
@@ -147,8 +152,13 @@ def integrate(t_eval, drive: float, K: float, n: float, channel: Channel, tubes:
     if not later.any():
         return x_out, u_out
 
-    def rhs(y, _t):
-        return (y[1], acceleration(max(y[0], 0.0), y[1], drive, K, n, coef, rho))
+    c_t, c_ch, dl_ch, mass, half_rho_e = coef.c_t, coef.c_ch, coef.dl_ch, coef.mass, 0.5 * rho * coef.kinetic
+
+    def rhs(y, _t):  # acceleration() on Python floats: LSODA calls it ~100 times a solve
+        x, u = y.tolist()
+        x = max(x, 0.0)
+        spent = K * abs(u) ** n * (c_t + c_ch * (x + dl_ch)) + half_rho_e * u * abs(u)
+        return (u, (drive - spent) / (rho * (mass + x)))
 
     times = t_eval[later]
     order = np.argsort(times, kind="stable")
