@@ -28,15 +28,16 @@ def row_edges(diff: np.ndarray, contrast: np.ndarray, reach: int, group: int = 1
     has = wet.any(axis=1)
     last = diff.shape[1] - 1 - np.argmax(wet[:, ::-1], axis=1)  # last wet column per row
     # the step's height right behind each row's own edge: shading varies along x
-    behind = np.clip(last[:, None] + np.arange(-2 * reach - 4, -reach - 1), 0, diff.shape[1] - 1)
+    # (np.maximum / np.minimum rather than np.clip: the same, without its call overhead)
+    behind = np.minimum(np.maximum(last[:, None] + np.arange(-2 * reach - 4, -reach - 1), 0), diff.shape[1] - 1)
     local = median_filter(median(np.take_along_axis(diff, behind, axis=1), axis=1), size=max(15 // group, 3),
                           mode="nearest")
     local = np.where(np.abs(local) > 0.5 * np.abs(contrast[:, 0]), local, contrast[:, 0])
-    norm = np.clip(diff / local[:, None], 0.0, 1.0)
-    start = np.clip(last - reach, 0, norm.shape[1] - 2 * reach - 1)
+    start = np.minimum(np.maximum(last - reach, 0), diff.shape[1] - 2 * reach - 1)
     cols = start[:, None] + np.arange(2 * reach + 1)
+    norm = np.minimum(np.maximum(np.take_along_axis(diff, cols, axis=1) / local[:, None], 0.0), 1.0)
     # area under the normalised step = distance from the window's start to the edge
-    edges = start - 0.5 + np.take_along_axis(norm, cols, axis=1).sum(axis=1)
+    edges = start - 0.5 + norm.sum(axis=1)
     rows = np.arange(diff.shape[0], dtype=float) * group + 0.5 * (group - 1)
     return rows[has], edges[has]
 
@@ -62,32 +63,47 @@ def parabola_tip(rows: np.ndarray, edges: np.ndarray, passes: int = 3):
 
     Least squares by the 3×3 normal equations, refitted without rows more than 3 MAD (at
     least 0.3 px) off, up to ``passes`` times. Returns (tip, stderr, mask of the rows used);
-    (nan, nan, mask) with fewer than 8 rows.
+    (nan, nan, mask) with fewer than 8 rows. The 3×3 algebra is done on Python floats: on
+    arrays this small NumPy's call overhead, not the arithmetic, would be the cost.
     """
     used = np.ones(rows.size, bool)
     if rows.size < 8:
         return np.nan, np.nan, used
     y = rows - rows.mean()
-    A = np.stack([y**2, y, np.ones_like(y)], axis=1)
-
-    def fit(mask):
-        normal = A[mask].T @ A[mask]
-        return np.linalg.solve(normal, A[mask].T @ edges[mask]), normal
-
-    coef, normal = fit(used)
+    A = np.empty((rows.size, 3))
+    A[:, 0], A[:, 1], A[:, 2] = y * y, y, 1.0
+    coef, inverse = _normal_fit(A, edges, used)
+    count = rows.size
     for _ in range(passes):
         res = edges - A @ coef
         mad = 1.4826 * float(median(np.abs(res[used])))
         new = np.abs(res) <= max(3.0 * mad, 0.3)
-        if new.sum() < 8 or np.array_equal(new, used):
+        count_new = int(np.count_nonzero(new))
+        if count_new < 8 or (count_new == count and not (new ^ used).any()):
             break
-        used = new
-        coef, normal = fit(used)
-    a, b, _ = coef
-    y_lo, y_hi = y[used].min(), y[used].max()
+        used, count = new, count_new
+        coef, inverse = _normal_fit(A, edges, used)
+    a, b, c = coef.tolist()
+    y_used = y[used]
+    y_lo, y_hi = float(y_used.min()), float(y_used.max())
     candidates = [y_lo, y_hi] + ([-b / (2 * a)] if a < 0 and y_lo < -b / (2 * a) < y_hi else [])
-    y_tip = max(candidates, key=lambda yy: np.polyval(coef, yy))
-    a_tip = np.array([y_tip**2, y_tip, 1.0])
+    y_tip = max(candidates, key=lambda yy: (a * yy + b) * yy + c)
+    a_tip = (y_tip * y_tip, y_tip, 1.0)
     res = edges[used] - A[used] @ coef
-    sigma2 = float(res @ res) / max(used.sum() - 3, 1)
-    return float(a_tip @ coef), float(np.sqrt(sigma2 * (a_tip @ np.linalg.solve(normal, a_tip)))), used
+    sigma2 = float(res @ res) / max(count - 3, 1)
+    variance = sum(a_tip[i] * inverse[i][j] * a_tip[j] for i in range(3) for j in range(3))
+    return a_tip[0] * a + a_tip[1] * b + c, float(np.sqrt(sigma2 * variance)), used
+
+
+def _normal_fit(A: np.ndarray, edges: np.ndarray, used: np.ndarray):
+    """Coefficients of the least squares A[used] c = edges[used] (an array) and the inverse
+    of its normal matrix (nested lists), by the symmetric 3×3 adjugate."""
+    Au = A[used]
+    (p, q, r), (_, s, t), (_, _, u) = (Au.T @ Au).tolist()
+    cof = [[s * u - t * t, r * t - q * u, q * t - r * s],
+           [r * t - q * u, p * u - r * r, q * r - p * t],
+           [q * t - r * s, q * r - p * t, p * s - q * q]]
+    det = p * cof[0][0] + q * cof[0][1] + r * cof[0][2]
+    inverse = [[cij / det for cij in row] for row in cof]
+    rhs = (Au.T @ edges[used]).tolist()
+    return np.array([sum(inverse[i][j] * rhs[j] for j in range(3)) for i in range(3)]), inverse
