@@ -106,32 +106,42 @@ def acceleration(x, U, drive: float, K: float, n: float, coef: Lumped, density: 
     return (drive - spent) / (density * (coef.mass + np.asarray(x, float)))
 
 
+#: the points of :func:`slow_velocity`, in units of its span from the first
+SLOW_POINTS = np.linspace(0.0, 2.0, 9)
+#: the least-squares cubic through samples at SLOW_POINTS: samples to its coefficients
+#: (highest power first), and samples to its slope at each point
+CUBIC = np.linalg.pinv(np.vander(SLOW_POINTS, 4))
+CUBIC_SLOPE = np.stack([3 * SLOW_POINTS**2, 2 * SLOW_POINTS, np.ones(9), np.zeros(9)], axis=1) @ CUBIC
+
+
 def slow_velocity(x: float, drive: float, K: float, n: float, coef: Lumped, density: float) -> float:
     """U [m/s] on the slow manifold at x: the velocity a front that started long ago has there,
     drive = viscous + ½ρEU² + ρ M U dU/dx. Solved on a few points around x, dU/dx from a
     cubic through them, six passes (each a Newton solve per point, from the previous pass).
-    The cubic's least squares is one projection, the same for every pass (the points'
-    offsets in units of ``span`` keep it well conditioned)."""
+    The cubic's least squares is one fixed projection (:data:`CUBIC`): the points lie on the
+    same grid, in units of the span, wherever x is."""
     span = 0.05 * (coef.mass + x)
     lo = max(x - span, 0.0)
-    xs = np.linspace(lo, lo + 2 * span, 9)
-    z = (xs - x) / span
-    cubic = np.linalg.pinv(np.vander(z, 4))  # u's samples -> the cubic's coefficients in z
-    derivative = np.stack([3 * z**2, 2 * z, np.ones_like(z), np.zeros_like(z)], axis=1) @ cubic / span
-    u = (drive / (K * (coef.c_t + coef.c_ch * (xs + coef.dl_ch)))) ** (1.0 / n)  # viscous only: a start
+    xs = lo + span * SLOW_POINTS
+    resistance = coef.c_t + coef.c_ch * (xs + coef.dl_ch)
+    u = (drive / (K * resistance)) ** (1.0 / n)  # viscous only: a start
     slope = np.zeros_like(xs)
     mass = density * (coef.mass + xs)
+    half_kinetic, kinetic = 0.5 * density * coef.kinetic, density * coef.kinetic
     for _ in range(6):
+        inertial = mass * slope
         for _ in range(30):
-            visc = coef.viscous(xs, u, K, n)
-            f = visc + 0.5 * density * coef.kinetic * u**2 + mass * slope * u - drive
-            df = n * visc / u + density * coef.kinetic * u + mass * slope
+            visc = K * np.abs(u) ** n * resistance  # Lumped.viscous
+            f = visc + half_kinetic * u**2 + inertial * u - drive
+            df = n * visc / u + kinetic * u + inertial
             step = f / np.where(df > 0, df, np.inf)
             u = np.maximum(u - step, 0.1 * u)
-            if np.all(np.abs(step) <= 1e-13 * u):
+            if (np.abs(step) <= 1e-13 * u).all():
                 break
-        slope = derivative @ u
-    return float(cubic[3] @ u)
+        slope = CUBIC_SLOPE @ u / span
+    a, b, c, d = (CUBIC @ u).tolist()
+    at = (x - lo) / span
+    return ((a * at + b) * at + c) * at + d
 
 
 def integrate(t_eval, drive: float, K: float, n: float, channel: Channel, tubes: Sequence[Tube],
