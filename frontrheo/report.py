@@ -153,14 +153,46 @@ def plot_budget(ax, analysis: Analysis):
     ax.set_axis_off()
     b = budget_of(analysis)
     text = "no uncertainty budget: no usable front fit" if b is None else "\n".join(b.lines(limit=8))
-    ax.text(0.0, 1.0, text, family="monospace", fontsize=7.5, va="top", ha="left", transform=ax.transAxes)
+    _raster_text(ax, text, BUDGET_FONT_PT)
     ax.set_title("uncertainty budget (k = 1 tolerances; 95 % interval ± 2 u_c)", fontsize=9, loc="left")
+
+
+#: the size of the budget's monospaced text [pt]
+BUDGET_FONT_PT = 7.5
+#: the report's resolution [dots per inch]
+DPI = 90
+
+
+def _raster_text(ax, text: str, size_pt: float) -> None:
+    """Monospaced ``text`` (the same font and size) from the top left corner of ``ax``,
+    rasterised by Pillow and placed pixel for pixel (the figure at :data:`DPI`): Matplotlib
+    renders glyph by glyph, some 80 µs each, which for the budget's thousand glyphs took a
+    fifth of the report's time. Pillow spaces the glyphs by their unhinted advance."""
+    from matplotlib import font_manager
+    from PIL import Image, ImageDraw, ImageFont
+
+    fig = ax.figure
+    px = size_pt * fig.dpi / 72.0
+    font = ImageFont.truetype(font_manager.findfont(font_manager.FontProperties(family="monospace")), px)
+    lines = text.split("\n")
+    step = 1.2 * px  # Matplotlib's line spacing
+    width = int(max(font.getlength(line) for line in lines)) + 2
+    canvas = Image.new("L", (width, int(step * len(lines) + px)), 0)
+    draw = ImageDraw.Draw(canvas)
+    for i, line in enumerate(lines):
+        draw.text((0, round(i * step)), line, font=font, fill=255)
+    coverage = np.asarray(canvas)
+    rgba = np.zeros(coverage.shape + (4,), np.uint8)
+    rgba[..., 3] = coverage  # black text, its coverage as the opacity
+    box = ax.get_position()
+    x0, top = box.x0 * fig.bbox.width, box.y1 * fig.bbox.height
+    fig.figimage(rgba, xo=int(round(x0)), yo=int(round(top)) - coverage.shape[0], origin="upper")
 
 
 def report_figure(analysis: Analysis, path: str | Path) -> Path:
     """Write the analysis' report figure (PNG) to ``path``."""
     rh = analysis.rheology
-    fig = plt.figure(figsize=(12, 13.5))  # a fixed layout: constrained layout would lay the text out thrice
+    fig = plt.figure(figsize=(12, 13.5), dpi=DPI)  # a fixed layout: constrained layout would lay the text out thrice
     gs = fig.add_gridspec(4, 2, height_ratios=[0.9, 1, 1, 0.5], width_ratios=[1.6, 1], left=0.07, right=0.98,
                           bottom=0.03, top=0.93, hspace=0.32, wspace=0.2)
     plot_overlay(fig.add_subplot(gs[0, 0]), analysis)
@@ -171,7 +203,7 @@ def report_figure(analysis: Analysis, path: str | Path) -> Path:
     plot_viscosity(fig.add_subplot(gs[2, 1]), rh)
     plot_budget(fig.add_subplot(gs[3, :]), analysis)
     fig.suptitle(_title(analysis), fontsize=11)
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return Path(path)
 
