@@ -64,7 +64,8 @@ def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | No
     settings = replace(settings, direction=look.direction or "auto", liquid=setup.liquid,
                        inlet_px=inlet_px(look, setup, px_per_m), wet_until=look.wet_until)
     tick = (lambda k: progress(k, source.n_frames)) if progress else None
-    frames = map(look.view, prefetch(source.frames(colour=look.view.channel is not None)))
+    # turned in the decoder's thread, beside the tracking
+    frames = prefetch(map(look.view, source.frames(colour=look.view.channel is not None)))
     track = track_front(frames, settings, band=look.band, progress=tick)
     elapsed = time.perf_counter() - started
     number = np.asarray(source.numbers)[track.frame]  # frame numbers: a dropped frame leaves its gap
