@@ -27,14 +27,22 @@ log = logging.getLogger(__name__)
 
 class Blobs(NamedTuple):
     """Connected components of a mask: their count (the background included), labels,
-    columns of their ends, areas, and which of them are big enough to be the liquid."""
+    columns of their ends, rows of their tops and bottoms, areas, and which of them are
+    big enough to be the liquid."""
 
     count: int
     labels: np.ndarray
     left: np.ndarray
     right: np.ndarray
+    top: np.ndarray
+    bottom: np.ndarray
     area: np.ndarray
     big: np.ndarray
+
+    def mask(self, i: int) -> tuple[np.ndarray, int]:
+        """Blob ``i``'s mask within its bounding box, and the box's first column."""
+        t, b, left = self.top[i], self.bottom[i], self.left[i]
+        return self.labels[t:b + 1, left:self.right[i] + 1] == i + 1, int(left)
 
 
 class CoarseFront:
@@ -85,9 +93,10 @@ class CoarseFront:
         """The connected components of ``mask`` (8-connected), big ones marked."""
         n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
         left, width, area = stats[1:, cv2.CC_STAT_LEFT], stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_AREA]
+        top, height = stats[1:, cv2.CC_STAT_TOP], stats[1:, cv2.CC_STAT_HEIGHT]
         # the liquid fills the channel across its width; dust, bubbles and noise do not
-        big = (area >= self.min_area) & (stats[1:, cv2.CC_STAT_HEIGHT] >= 0.5 * self.small_size[1])
-        return Blobs(n, labels, left, left + width - 1, area, big)
+        big = (area >= self.min_area) & (height >= 0.5 * self.small_size[1])
+        return Blobs(n, labels, left, left + width - 1, top, top + height - 1, area, big)
 
     def watch_receding(self, mask: np.ndarray, weight: int) -> None:
         """Count frames (``weight`` per frame looked at) in which a region of the other
@@ -113,7 +122,7 @@ class CoarseFront:
         candidates = np.flatnonzero(b.big & (trail <= limit))
         if candidates.size == 0:
             return None
-        lead = np.array([self._robust_lead(b.labels == i + 1) for i in candidates])
+        lead = np.array([self._robust_lead(*b.mask(i)) for i in candidates])
         inside = self.in_gate(lead, k)
         candidates, lead = candidates[inside], lead[inside]
         if candidates.size == 0:
@@ -164,13 +173,13 @@ class CoarseFront:
         lead = float(start + (dry[0] if dry.size else wet.size - start) - 1)
         return lead if self.in_gate(lead, k) else None
 
-    def _robust_lead(self, blob: np.ndarray) -> float:
-        """Leading edge of a blob: the 90th percentile of its rows' leading ends, so that a
-        speck of dust touching the front cannot drag it ahead."""
-        if self.direction == "right-to-left":
-            blob = blob[:, ::-1]
-        rows = blob.any(axis=1)
-        ends = np.sort(blob.shape[1] - 1 - np.argmax(blob[rows, ::-1], axis=1))
+    def _robust_lead(self, blob: np.ndarray, left: int) -> float:
+        """Leading edge of a blob (its mask within its bounding box, whose first column is
+        ``left``): the 90th percentile of its rows' leading ends, so that a speck of dust
+        touching the front cannot drag it ahead."""
+        if self.direction == "right-to-left":  # oriented: the box's last column comes first
+            blob, left = blob[:, ::-1], self.small_size[0] - left - blob.shape[1]
+        ends = np.sort(left + blob.shape[1] - 1 - np.argmax(blob[:, ::-1], axis=1))
         i = 0.9 * (ends.size - 1)  # the 90th percentile, interpolated as np.percentile does
         lo = int(i)
         return float(ends[lo] + (i - lo) * (ends[min(lo + 1, ends.size - 1)] - ends[lo]))

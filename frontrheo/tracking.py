@@ -55,13 +55,20 @@ def track_front(frames: Iterable[np.ndarray], settings: TrackerSettings = Tracke
     """
     tracker: _Tracker | None = None
     k = -1
-    for k, image in enumerate(frames):
-        if tracker is None:
-            tracker = _Tracker(image, settings, band or find_channel(image))
-        if progress is not None:
-            progress(k)
-        if not tracker.step(k, image):
-            break
+    threads = cv2.getNumThreads()
+    # one thread for OpenCV: on the binned band its worker threads cost more than they share
+    # (their waiting took ~1 s of CPU over 2 000 frames) and would contend with the decoder's
+    cv2.setNumThreads(1)
+    try:
+        for k, image in enumerate(frames):
+            if tracker is None:
+                tracker = _Tracker(image, settings, band or find_channel(image))
+            if progress is not None:
+                progress(k)
+            if not tracker.step(k, image):
+                break
+    finally:
+        cv2.setNumThreads(threads)
     if tracker is None:
         raise TrackingError("the recording holds no frames")
     return tracker.result(k + 1)
