@@ -45,6 +45,27 @@ class Blobs(NamedTuple):
         return self.labels[t:b + 1, left:self.right[i] + 1] == i + 1, int(left)
 
 
+#: up to this many components, :func:`components` measures each one itself
+FEW_COMPONENTS = 16
+
+
+def components(mask: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
+    """``cv2.connectedComponentsWithStats(mask, connectivity=8)`` without its centroids: the
+    count (the background included), the labels and each component's left, top, width,
+    height and area (row 0, the background's, left unset). OpenCV's statistics cost ~5× its
+    labelling on a binned band; for the few components a front's mask holds, a bounding
+    rectangle and a pixel count per component are cheaper."""
+    n, labels = cv2.connectedComponents(mask, connectivity=8)
+    if n > FEW_COMPONENTS:
+        return cv2.connectedComponentsWithStats(mask, connectivity=8)[:3]
+    stats = np.zeros((n, 5), np.int32)
+    for i in range(1, n):
+        blob = (labels == i).view(np.uint8)
+        stats[i, :4] = cv2.boundingRect(blob)
+        stats[i, 4] = cv2.countNonZero(blob)
+    return n, labels, stats
+
+
 class CoarseFront:
     """The coarse front on the binned band of ``small_size`` (w, h): the flow direction,
     the last leading edge ``lead_s`` and its velocity ``v_s`` (small px per frame), the
@@ -91,7 +112,7 @@ class CoarseFront:
 
     def blobs(self, mask: np.ndarray) -> Blobs:
         """The connected components of ``mask`` (8-connected), big ones marked."""
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        n, labels, stats = components(mask)
         left, width, area = stats[1:, cv2.CC_STAT_LEFT], stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_AREA]
         top, height = stats[1:, cv2.CC_STAT_TOP], stats[1:, cv2.CC_STAT_HEIGHT]
         # the liquid fills the channel across its width; dust, bubbles and noise do not

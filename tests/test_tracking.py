@@ -165,3 +165,23 @@ def test_opposite_meniscus_rim_gives_a_constant_offset(tmp_path):
     rms, bias = tracking_error(rec.truth, r.frame, r.x_px)
     assert np.sqrt(rms**2 - bias**2) < 0.15
     assert -3.0 < bias < 0.0
+
+
+@pytest.mark.parametrize("specks", [0.0, 0.0003, 0.05])  # 2, ~10 and ~750 components
+def test_components_are_opencvs(specks):
+    """The blob search's own statistics of a few components, and OpenCV's of many: both
+    OpenCV's connectedComponentsWithStats (labels, boxes, areas)."""
+    import cv2
+
+    from frontrheo.coarse_front import components
+
+    rng = np.random.default_rng(7)
+    mask = np.zeros((76, 400), np.uint8)
+    mask[5:70, :180] = 255  # a liquid blob, a dust speck joined to it, a bubble apart
+    mask[30:34, 180:186] = 255
+    mask[40:50, 300:320] = 255
+    mask[rng.random(mask.shape) < specks] = 255
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    n2, labels2, stats2 = components(mask)
+    assert n2 == n and np.array_equal(labels2, labels)
+    assert np.array_equal(stats2[1:], stats[1:])
