@@ -33,7 +33,7 @@ class GainPlane:
     def blocks(self, image: np.ndarray) -> np.ndarray:
         """Block means of ``image`` (cropped to whole blocks), flattened."""
         b = self.block
-        img = np.asarray(image, np.float32)[: self.gh * b, : self.gw * b]
+        img = np.asarray(image[: self.gh * b, : self.gw * b], np.float32)
         return cv2.resize(img, (self.gw, self.gh), interpolation=cv2.INTER_AREA).ravel()
 
     def fit(self, image_blocks: np.ndarray, reference_blocks: np.ndarray, dry_blocks: np.ndarray,
@@ -44,21 +44,21 @@ class GainPlane:
         less than a quarter of the width, only the level a is refitted, the slopes kept
         (lamp drift is slow; flicker moves the level)."""
         use = dry_blocks & (reference_blocks > 1.0)
-        if use.sum() < 3:
+        if np.count_nonzero(use) < 3:
             return
         ratio = image_blocks[use] / reference_blocks[use]
         A = self.grid[use]
         level = ratio - A[:, 1:] @ self.coef[1:]
         mid = float(median(level))
         keep = np.abs(level - mid) <= max(0.03, 4.0 * 1.4826 * float(median(np.abs(level - mid))))
-        span = np.ptp(A[keep, 1]) if keep.sum() > 1 else 0.0
-        if level_only or span < 0.25 * self.gw * self.block or keep.sum() < 12:
+        kept = int(np.count_nonzero(keep))
+        if level_only or kept < 12 or np.ptp(A[keep, 1]) < 0.25 * self.gw * self.block:
             self.coef[0] = float(median(level[keep]))
             return
         coef = np.linalg.lstsq(A[keep], ratio[keep], rcond=None)[0]
         res = ratio - A @ coef
         keep &= np.abs(res) <= max(3.0 * 1.4826 * float(median(np.abs(res[keep]))), 0.005)
-        if keep.sum() >= 12:
+        if np.count_nonzero(keep) >= 12:
             coef = np.linalg.lstsq(A[keep], ratio[keep], rcond=None)[0]
         self.coef = coef
 
