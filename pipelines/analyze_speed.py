@@ -4,13 +4,15 @@ An 800 × 600 px MJPG recording of 2 031 frames (water, 150 µm, 400 Pa; rendere
 ``--video``) is decoded by OpenCV (``cv2.VideoCapture.read``, the BGR frames a plain loop
 gets), decoded to grey as frontrheo reads it, and analysed by the command in a fresh process
 (start-up, survey, tracking, fits and every output), alternately, ``--repeat`` times; the best
-of each is reported with the ratio analyze / decode.
+of each is reported with the ratio analyze / decode. ``--before`` names a checkout of other
+code (a git worktree of an earlier commit), whose command is timed in the same alternation.
 
-    python pipelines/analyze_speed.py [--video speed.avi] [--repeat 3]
+    python pipelines/analyze_speed.py [--video speed.avi] [--repeat 3] [--before /tmp/base]
 """
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import subprocess
 import sys
@@ -25,6 +27,7 @@ from frontrheo.config import build_setup
 from frontrheo.synthetic import Look, filling_trace, synthesize
 from frontrheo.video import open_frames
 
+ROOT = Path(__file__).resolve().parents[1]
 FRAMES = 2031
 SIDECAR = 'height = "150um"\npressure = "400Pa"\ntube = ["5cm:125um"]\ninlet_offset = "0.5mm"\nscale = "200px/mm"\n'
 
@@ -50,10 +53,12 @@ def decode_grey(path: Path) -> int:
     return sum(1 for _ in open_frames(path))
 
 
-def analyze(path: Path, out: Path) -> int:
+def analyze(path: Path, out: Path, code: Path) -> int:
+    """``frontrheo analyze`` of ``path`` in a fresh process, frontrheo imported from ``code``."""
     shutil.rmtree(out, ignore_errors=True)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(code), os.environ.get("PYTHONPATH")])))
     subprocess.run([sys.executable, "-m", "frontrheo.cli", "analyze", str(path), "-o", str(out), "--quiet"],
-                   check=True)
+                   check=True, env=env)
     return FRAMES
 
 
@@ -61,22 +66,26 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--video", type=Path, help="an existing rendering (with its sidecar) instead of a new one")
     p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--before", type=Path, help="a checkout of other code to time beside this one")
     args = p.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         video = args.video or Path(tmp) / "speed.avi"
         if args.video is None:
             print(f"rendering {FRAMES} frames (about two minutes) ...", flush=True)
             render(video)
+        jobs = {"decode (BGR)": lambda: decode(video), "decode (grey)": lambda: decode_grey(video),
+                "analyze end to end": lambda: analyze(video, Path(tmp) / "out", ROOT)}
+        if args.before is not None:
+            jobs["analyze, before"] = lambda: analyze(video, Path(tmp) / "out_before", args.before.resolve())
         best: dict[str, float] = {}
         for _ in range(args.repeat):
-            for name, job in (("decode (BGR)", lambda: decode(video)), ("decode (grey)", lambda: decode_grey(video)),
-                              ("analyze end to end", lambda: analyze(video, Path(tmp) / "out"))):
+            for name, job in jobs.items():
                 started = time.perf_counter()
                 n = job()
-                rate = n / (time.perf_counter() - started)
-                best[name] = max(best.get(name, 0.0), rate)
+                best[name] = max(best.get(name, 0.0), n / (time.perf_counter() - started))
+            print("load average (1, 5, 15 min): {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()), flush=True)
     for name, rate in best.items():
-        print(f"{name:>20}: {rate:7.1f} frames/s")
+        print(f"{name:>20}: {rate:7.1f} frames/s  ({rate / best['decode (BGR)']:.2f}× decode (BGR))")
     print(f"analyze / decode (BGR): {best['analyze end to end'] / best['decode (BGR)']:.2f}  "
           f"(/ decode (grey): {best['analyze end to end'] / best['decode (grey)']:.2f})")
     return 0
