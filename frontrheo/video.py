@@ -76,8 +76,8 @@ class FrameSource:
                         self.path.name, self.frames_read, self.n_frames)
 
     def read_at(self, indices, colour: bool = False) -> list[np.ndarray]:
-        """The frames at ``indices`` (in the recording's order), by seeking; indices past
-        the recording's end are left out."""
+        """The frames at ``indices`` (in the recording's order), by seeking (JPEG packets: read
+        past, up to :data:`PACKETS_SKIPPED`); indices past the recording's end are left out."""
         out = []
         if self.kind == "images":
             for i in indices:
@@ -96,14 +96,19 @@ class FrameSource:
                         out.append(_convert(img, _depth_scale(img), colour))
             return out
         cap = cv2.VideoCapture(str(self.path))
+        packets, following = self._packets(cap), 0  # following: the frame the next read gives
         try:
             for i in indices:
-                if cap.get(cv2.CAP_PROP_POS_FRAMES) != i:
+                if packets and 0 <= i - following <= PACKETS_SKIPPED:
+                    all(cap.grab() for _ in range(i - following))
+                elif packets or cap.get(cv2.CAP_PROP_POS_FRAMES) != i:
                     cap.set(cv2.CAP_PROP_POS_FRAMES, i)
                 ok, frame = cap.read()
-                if not ok:
+                frame = _decoded(frame, packets, colour) if ok else None
+                if frame is None:
                     break
-                out.append(frame if colour else _to_gray(frame))
+                out.append(frame)
+                following = i + 1
         finally:
             cap.release()
         return out
@@ -114,12 +119,14 @@ class FrameSource:
         (gaps in an image sequence, or timestamps of dropped frames)."""
         return int(sum(n != k for k, n in enumerate(self.numbers)))
 
+    def _packets(self, cap) -> bool:
+        """Whether ``cap`` now yields the JPEG packets as they are (MJPG), to be decoded straight
+        to grey: that skips the chroma planes and the colour conversion (about twice as fast)."""
+        return self.codec == "MJPG" and cap.set(cv2.CAP_PROP_FORMAT, -1)
+
     def _iter_video(self, colour: bool):
         cap = cv2.VideoCapture(str(self.path))
-        # MJPG: take the JPEG packets as they are and decode them straight to grey, which
-        # skips the chroma planes and the colour conversion (about twice as fast)
-        packets = self.codec == "MJPG" and cap.set(cv2.CAP_PROP_FORMAT, -1)
-        flag = cv2.IMREAD_COLOR if colour else cv2.IMREAD_GRAYSCALE
+        packets = self._packets(cap)
         clock = _Timestamps(self.fps)
         try:
             k = 0
@@ -128,12 +135,9 @@ class FrameSource:
                 if not ok:
                     break
                 number = clock.number(k, cap.get(cv2.CAP_PROP_POS_MSEC))
-                if packets:
-                    frame = cv2.imdecode(frame.reshape(-1), flag)
-                    if frame is None:  # a damaged packet ends the recording, as a truncation does
-                        break
-                elif not colour:
-                    frame = _to_gray(frame)
+                frame = _decoded(frame, packets, colour)
+                if frame is None:  # a damaged packet ends the recording, as a truncation does
+                    break
                 yield number, frame
                 k += 1
         finally:
@@ -182,6 +186,10 @@ class _Timestamps:
             return k
         self.last = n
         return n
+
+
+#: JPEG packets read past rather than sought past: a read takes ~15 µs, OpenCV's seek 20–70 ms
+PACKETS_SKIPPED = 1000  # (and among packets, a seek to the first frames lands a frame late)
 
 
 def open_frames(path: str | Path) -> FrameSource:
@@ -331,6 +339,13 @@ def _convert(img: np.ndarray, scale: float, colour: bool) -> np.ndarray:
     if img.dtype != np.uint8:
         img = np.clip(img.astype(np.float32) * scale, 0, 255).astype(np.uint8)
     return img
+
+
+def _decoded(frame: np.ndarray, packet: bool, colour: bool) -> np.ndarray | None:
+    """A frame as read (a JPEG ``packet``: None if damaged), to grey unless ``colour``."""
+    if packet:
+        return cv2.imdecode(frame.reshape(-1), cv2.IMREAD_COLOR if colour else cv2.IMREAD_GRAYSCALE)
+    return frame if colour else _to_gray(frame)
 
 
 def _to_gray(img: np.ndarray, scale: float = 1.0) -> np.ndarray:

@@ -58,3 +58,20 @@ def test_truncated_tiff_is_read_up_to_the_break(tmp_path):
     src = open_frames(tmp_path / "t.tif")
     n = sum(1 for _ in src)
     assert src.truncated and 0.6 * 90 < n < 0.72 * 90 and src.n_frames == 90
+
+
+@pytest.mark.parametrize("skipped", [1000, 2])  # read past every gap; seek past gaps over 2 frames
+def test_frames_read_at_are_the_iterations(water_avi, monkeypatch, skipped):
+    """The survey's frames by index (read past or sought, among JPEG packets) are the very
+    frames the tracker iterates, including the first ones (where a seek lands a frame late)."""
+    import numpy as np
+
+    import frontrheo.video
+
+    monkeypatch.setattr(frontrheo.video, "PACKETS_SKIPPED", skipped)
+    source = open_frames(water_avi.path)
+    assert source.codec == "MJPG"
+    frames = list(source.frames())
+    indices = [0, 1, 2, 5, 6, 20, len(frames) - 1]
+    for i, frame in zip(indices, open_frames(water_avi.path).read_at(indices), strict=True):
+        assert np.array_equal(frame, frames[i]), i
