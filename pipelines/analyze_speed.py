@@ -54,11 +54,12 @@ def decode_grey(path: Path) -> int:
 
 
 def analyze(path: Path, out: Path, code: Path) -> int:
-    """``frontrheo analyze`` of ``path`` in a fresh process, frontrheo imported from ``code``."""
+    """``frontrheo analyze`` of ``path`` in a fresh process, frontrheo imported from ``code``
+    (run there: ``python -m`` puts the working folder first on the import path)."""
     shutil.rmtree(out, ignore_errors=True)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(code), os.environ.get("PYTHONPATH")])))
-    subprocess.run([sys.executable, "-m", "frontrheo.cli", "analyze", str(path), "-o", str(out), "--quiet"],
-                   check=True, env=env)
+    subprocess.run([sys.executable, "-m", "frontrheo.cli", "analyze", str(path.resolve()), "-o", str(out.resolve()),
+                    "--quiet"], check=True, env=env, cwd=code)
     return FRAMES
 
 
@@ -82,7 +83,9 @@ def main(argv=None) -> int:
             for name, job in jobs.items():
                 started = time.perf_counter()
                 n = job()
-                best[name] = max(best.get(name, 0.0), n / (time.perf_counter() - started))
+                rate = n / (time.perf_counter() - started)
+                best[name] = max(best.get(name, 0.0), rate)
+                print(f"{name}: {rate:.0f} frames/s", end="; ", flush=True)
             print("load average (1, 5, 15 min): {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()), flush=True)
     for name, rate in best.items():
         print(f"{name:>20}: {rate:7.1f} frames/s  ({rate / best['decode (BGR)']:.2f}× decode (BGR))")
