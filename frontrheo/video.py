@@ -120,8 +120,7 @@ class FrameSource:
         return int(sum(n != k for k, n in enumerate(self.numbers)))
 
     def _packets(self, cap) -> bool:
-        """Whether ``cap`` now yields the JPEG packets as they are (MJPG), to be decoded straight
-        to grey: that skips the chroma planes and the colour conversion (about twice as fast)."""
+        """Whether ``cap`` now yields MJPG's JPEG packets as they are (to grey, twice as fast)."""
         return self.codec == "MJPG" and cap.set(cv2.CAP_PROP_FORMAT, -1)
 
     def _iter_video(self, colour: bool):
