@@ -37,6 +37,13 @@ def _no_stress(ax, seg, what: str) -> bool:
     return True
 
 
+def _legend(ax, **kwargs) -> None:
+    """A legend of the labelled artists, none where nothing was drawn with a label (a panel
+    whose fit failed and that has no points)."""
+    if ax.get_legend_handles_labels()[1]:
+        ax.legend(**kwargs)
+
+
 def plot_front(ax, rh: Rheology, label: str = "tracked", color="C0", model: bool = True):
     tr = rh.trace
     every = max(len(tr) // 400, 1)  # a long recording: every k-th position (error bars cost drawing time)
@@ -49,7 +56,7 @@ def plot_front(ax, rh: Rheology, label: str = "tracked", color="C0", model: bool
                 label=f"{fit.name} fit (R² = {fit.r_squared:.5f})", zorder=3)
     ax.set_xlabel("t [ms]")
     ax.set_ylabel("x from inlet [mm]")
-    ax.legend(fontsize=8)
+    _legend(ax, fontsize=8)
 
 
 def plot_velocity(ax, rh: Rheology, label: str = "segments", color="C0", model: bool = True):
@@ -63,7 +70,7 @@ def plot_velocity(ax, rh: Rheology, label: str = "segments", color="C0", model: 
         ax.plot(xx * 1e3, np.gradient(xx, tt) * 1e3, "k-", lw=1, label="model")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("v [mm/s]")
-    ax.legend(fontsize=8)
+    _legend(ax, fontsize=8)
 
 
 def plot_flow_curve(ax, rh: Rheology, label: str = "γ̇_w (Rabinowitsch–Mooney)", color="C0", model: bool = True):
@@ -88,7 +95,7 @@ def plot_flow_curve(ax, rh: Rheology, label: str = "γ̇_w (Rabinowitsch–Moone
         axis.set_minor_formatter(FormatStrFormatter("%g"))
     ax.set_xlabel("wall shear rate [1/s]")
     ax.set_ylabel("τ_w [Pa]")
-    ax.legend(fontsize=8)
+    _legend(ax, fontsize=8)
 
 
 def plot_viscosity(ax, rh: Rheology, label: str = "segments", color="C0", model: bool = True):
@@ -103,7 +110,7 @@ def plot_viscosity(ax, rh: Rheology, label: str = "segments", color="C0", model:
         ax.plot(seg["x_mid_mm"], eta_model * 1e3, "k-", lw=1, label="model")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("η [mPa·s]")
-    ax.legend(fontsize=8)
+    _legend(ax, fontsize=8)
 
 
 def plot_overlay(ax, analysis: Analysis):
@@ -142,7 +149,7 @@ def plot_kymograph(ax, analysis: Analysis):
     u = track.x_px - 0.5 if track.direction == "left-to-right" else w - 0.5 - track.x_px
     ax.plot(u, track.frame, "r-", lw=0.8, label="tracked front")
     ax.set(xlabel="u along the channel [px]", ylabel="frame", title="kymograph: band mean grey level")
-    ax.legend(fontsize=7, loc="lower right")
+    _legend(ax, fontsize=7, loc="lower right")
 
 
 def plot_budget(ax, analysis: Analysis):
