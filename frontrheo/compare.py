@@ -59,7 +59,7 @@ class Comparison:
 
     def theory(self, t) -> np.ndarray:
         """Theory front position [m] at times ``t`` [s] for the run's setup and fluid."""
-        return _theory(self.run, self.setup, t)
+        return theory_front(self.run, self.setup, t)
 
 
 def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = None,
@@ -76,7 +76,7 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
                      "(analysis_setup)")
     sim_rh = analyze_trace(run.trace(), setup)
     t = np.asarray(run.t_s, float)
-    theory = _theory(run, setup, t)
+    theory = theory_front(run, setup, t)
     sim_front = pd.DataFrame({"t_s": t, "x_sim_mm": run.x_m * 1e3, "x_theory_mm": theory * 1e3})
     pairs = [_pair("sim vs theory", sim_front["x_sim_mm"], sim_front["x_theory_mm"])]
     estimates = [_estimate("theory (run.h5 fluid)", run), {"source": "sim trace", **trace_summary(sim_rh)}]
@@ -95,7 +95,7 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
         exp_front, x_ref = mean_front(list(fronts.values()), t_ref)
         if not len(exp_front):
             notes.append(f"not every experiment reaches x_ref = {x_ref:.3f} mm: no mean front to compare")
-        exp_front["x_theory_mm"] = _theory(run, exp_setup, exp_front["t_s"]) * 1e3
+        exp_front["x_theory_mm"] = theory_front(run, exp_setup, exp_front["t_s"]) * 1e3
         pairs.append(_pair("exp vs theory", exp_front["x_mm"], exp_front["x_theory_mm"]))
         inside = (exp_front["t_s"] >= t[0]) & (exp_front["t_s"] <= t[-1])
         sim_at = np.interp(exp_front["t_s"][inside], t, run.x_m * 1e3)
@@ -113,7 +113,7 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
                       pd.DataFrame(pairs), _estimate_table(estimates), tracker, notes)
 
 
-def _theory(run: RunFile, setup: Setup, t) -> np.ndarray:
+def theory_front(run: RunFile, setup: Setup, t) -> np.ndarray:
     """The lumped theory's x(t) [m] for the run's setup and fluid, from (x0_m, t0_s): the
     quasi-steady front, or for a run that carries inertia the balance of frontrheo.inertia
     from rest at x0_m (docs/physics.md "Inertia and entrance")."""

@@ -26,7 +26,7 @@ def test_slice_inertia_of_compare_is_the_experiments_inlet(tmp_path):
     "Inertia and entrance"), the channel's entrance that of plates, as the inlet has them."""
     from dataclasses import replace
 
-    from frontrheo.compare import _theory
+    from frontrheo.compare import theory_front
     from frontrheo.inertia import Inertia
     from frontrheo.inertia import lumped as balance
     from frontrheo.runfile import lumped_run
@@ -47,7 +47,7 @@ def test_slice_inertia_of_compare_is_the_experiments_inlet(tmp_path):
     assert inlet.kinetic_up == pytest.approx(2.25 * area**2 + 1.0, rel=1e-12)  # all but the development
     assert inlet.c_up == pytest.approx(coef.c_t + coef.c_ch * 4 * b / (3 * math.pi), rel=1e-12)
     x = lumped.inertial_front(t, 500.0, 1e-3, 1.0, Channel(b, w), tubes, True, rho)
-    np.testing.assert_allclose(_theory(run, s, t), x, rtol=1e-12)
+    np.testing.assert_allclose(theory_front(run, s, t), x, rtol=1e-12)
     # from rest it lags the quasi-steady slice by more than a channel height at 30 ms
     assert lumped.front(t[-1], 500.0, 1e-3, 1.0, Channel(b, w), tubes, True) - x[-1] > b
 
