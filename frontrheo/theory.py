@@ -182,9 +182,12 @@ def column_position(t, drive: float, K: float, n: float, coefficients: tuple[flo
     """:func:`front_position` of the column with the ``coefficients`` (c_t, c_ch)."""
     c_t, c_ch = coefficients
     p = 1.0 + 1.0 / n
-    start = max(c_t + c_ch * x0, 0.0)  # a start behind the inlet (x0 < −L_eq) is clamped to it
-    base = start**p + p * c_ch * (drive / K) ** (1.0 / n) * (np.asarray(t, float) - t0)
-    return (np.maximum(base, c_t**p) ** (1.0 / p) - c_t) / c_ch
+    start = np.float64(max(c_t + c_ch * x0, 0.0))  # a start behind the inlet (x0 < −L_eq) is clamped to it
+    # numpy floats, not Python's: a fit's trial (K, n) far out of range gives an infinite or
+    # NaN x (which the fit steps back from), where Python's power raises OverflowError
+    with np.errstate(over="ignore", invalid="ignore"):
+        base = start**p + p * c_ch * np.float64(drive / K) ** (1.0 / n) * (np.asarray(t, float) - t0)
+        return (np.maximum(base, c_t**p) ** (1.0 / p) - c_t) / c_ch
 
 
 def front_time(x, drive: float, K: float, n: float, channel: Channel,

@@ -1,4 +1,6 @@
 """Segmented velocity and the global fits on exact and noisy synthetic traces."""
+import warnings
+
 import numpy as np
 import pytest
 
@@ -180,3 +182,13 @@ def test_short_flow_curve_says_its_K_is_extrapolated():
 def test_power_law_fit_bounds_lie_inside_the_duct_table():
     lo, hi = shipped_table().n_range
     assert lo <= N_BOUNDS[0] and N_BOUNDS[1] < hi
+
+
+def test_front_position_of_a_far_out_trial_step_is_not_finite_rather_than_an_error():
+    """A fit's trial (K, n) can put (drive/K)^(1/n) past the float range: x must come out
+    infinite (a residual the fit steps back from), not raise OverflowError."""
+    slice_ = Channel(300e-6, 1e-3, side_walls=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        x = front_position(np.array([0.0, 1e-3]), 515.8, 5.3e-78, 0.183, slice_, (Tube(0.02, 250e-6),))
+    assert not np.isfinite(x[1])
