@@ -223,10 +223,11 @@ def _front_fit(name: str, trace: FrontTrace, drive: float, channel: Channel, tub
     errors = {k: standard_error(out, pn) * f for k, (pn, f) in reported.items()}
     if "logK" in best:
         values["logK"], errors["logK"] = best["logK"].value, standard_error(out, "logK")
-        n = best["n"].value
-        u = np.abs(np.gradient(curve(), t))
+        n, xc = best["n"].value, curve()
+        u = np.abs(np.gradient(xc, t)) if np.all(np.isfinite(xc)) else np.zeros(1)  # a failed fit's: none
         gamma = (2 * n + 1) / (3 * n) * 6.0 * u[u > 0] / channel.height  # the window's wall shear rates
-        values["gamma_ref"], errors["gamma_ref"] = float(np.exp(np.mean(np.log(gamma)))), 0.0
+        values["gamma_ref"] = float(np.exp(np.mean(np.log(gamma)))) if gamma.size else np.nan
+        errors["gamma_ref"] = 0.0
         values["tau_ref"], errors["tau_ref"] = stress_at_reference(out, values["gamma_ref"])
     if start == "rest":
         values.update(t0=t0, t_start=t0 - best["lead_ms"].value * 1e-3, x0=float(curve(np.array([t0]))[0]))

@@ -7,6 +7,7 @@ import pytest
 from frontrheo.duct import shipped_table
 from frontrheo.fitting import (N_BOUNDS, fit_flow_curve, fit_front_exponent, fit_newtonian_front,
                                fit_power_law_front)
+from frontrheo.inertia import Inertia, integrate
 from frontrheo.kinematics import FrontTrace, Segments, crossing_time, segment_velocities
 from frontrheo.theory import Channel, Tube, equivalent_tube_length, front_position, front_time, front_velocity
 
@@ -192,3 +193,18 @@ def test_front_position_of_a_far_out_trial_step_is_not_finite_rather_than_an_err
         warnings.simplefilter("error")
         x = front_position(np.array([0.0, 1e-3]), 515.8, 5.3e-78, 0.183, slice_, (Tube(0.02, 250e-6),))
     assert not np.isfinite(x[1])
+
+
+def test_quasi_steady_power_law_fit_of_a_front_from_rest_fails_without_warnings():
+    """An sph2d slice's exact front started from rest (the experiment's inlet) drives the
+    quasi-steady power-law fit to K → 0, where its curve is infinite: the fit must come
+    back failed, with no NumPy warning from the reference shear rate of that curve."""
+    slice_, tubes = Channel(300e-6, 1e-3, side_walls=False), (Tube(0.02, 250e-6),)
+    t = np.linspace(0.0, 0.0144, 200)
+    x = integrate(t, 515.8, 1e-3, 1.0, slice_, tubes, Inertia(998.0), 0.0, 0.0, 0.0)[0]
+    front = FrontTrace(np.arange(t.size), t, x, np.zeros(t.size))  # exact, as a simulated trace
+    eta = fit_newtonian_front(front, 515.8, slice_, tubes).params["eta"]  # as analyze starts it
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fit = fit_power_law_front(front, 515.8, slice_, tubes, K0=eta)
+    assert fit.failed and np.isnan(fit.params["gamma_ref"])
