@@ -12,7 +12,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .report import plot_flow_curve, plot_velocity, plot_viscosity  # noqa: E402
-from .theory import front_velocity  # noqa: E402
 
 
 def compare_figure(comp, path: str | Path) -> Path:
@@ -36,10 +35,8 @@ def compare_figure(comp, path: str | Path) -> Path:
         plot(ax, comp.sim, label="simulation", color="C0", model=False)
         for k, (name, rh) in enumerate(comp.exp.items()):
             plot(ax, rh, label=f"exp {name}", color=f"C{k + 1}", model=False)
-    s = comp.setup
-    xx = np.linspace(max(comp.sim.trace.x.min(), 1e-6), comp.sim.trace.x.max(), 200)
-    ax_v.plot(xx * 1e3, front_velocity(xx, s.drive, *comp.run.K_n, s.channel, s.tubes) * 1e3, "k--", lw=1,
-              label="theory")
+    xx, uu = theory_velocity(comp, tt)
+    ax_v.plot(xx * 1e3, uu * 1e3, "k--", lw=1, label="theory")
     ax_v.legend(fontsize=8)
     rows = [f"{p['pair']}: MSE = {_fmt(p['mse_mm2'])} mm², R² = {_fmt(p['r_squared'], '.6f')}"
             for _, p in comp.pairs.iterrows()]
@@ -47,6 +44,15 @@ def compare_figure(comp, path: str | Path) -> Path:
     fig.savefig(path, dpi=90, format="png")
     plt.close(fig)
     return Path(path)
+
+
+def theory_velocity(comp, t) -> tuple[np.ndarray, np.ndarray]:
+    """The theory's front x [m] and velocity U = dx/dt [m/s] at the times ``t`` [s], from the
+    same x(t) as the front panel's (:meth:`Comparison.theory`), so that a run that carries
+    inertia shows the front accelerating from rest, not the quasi-steady velocity."""
+    t = np.linspace(float(np.min(t)), float(np.max(t)), max(len(t), 1000))
+    x = comp.theory(t)
+    return x, np.gradient(x, t)
 
 
 def _fmt(v, spec: str = ".3g") -> str:

@@ -182,3 +182,24 @@ def test_slice_run_leaves_the_experiments_in_their_real_channel(tmp_path, lumped
     assert exp["eta_mPa_s"] == pytest.approx(1.0, rel=1e-4)
     assert not comp.setup.side_walls and comp.setup.width == 1e-3
     assert comp.exp[tmp_path.name].setup.side_walls and comp.exp[tmp_path.name].setup.width == 1e-3
+
+
+def test_theory_velocity_of_a_run_from_rest_starts_at_rest(tmp_path, lumped):
+    """compare.png's v(x) theory is the velocity of the front panel's x(t): the quasi-steady
+    front's for a lumped run, and for a run that carries inertia one that rises from rest."""
+    from frontrheo.compare_report import theory_velocity
+    from frontrheo.inertia import Inertia, integrate
+    from frontrheo.theory import front_velocity
+
+    run, path = lumped
+    comp = compare(path)
+    x, u = theory_velocity(comp, run.t_s)
+    s = comp.setup
+    inner = slice(5, -5)  # np.gradient is one-sided at the ends
+    np.testing.assert_allclose(u[inner], front_velocity(x[inner], s.drive, 1e-3, 1.0, s.channel, s.tubes), rtol=1e-4)
+    draft = replace(run, front_model="inertia")
+    s = draft.setup()
+    x_rest = integrate(run.t_s, s.drive, 1e-3, 1.0, s.channel, s.tubes, Inertia(998.0), 0.0, 0.0, 0.0)[0]
+    comp = compare(write_run(tmp_path / "rest.h5", replace(draft, x_m=x_rest)))
+    x, u = theory_velocity(comp, run.t_s)
+    assert u[0] < 0.05 * u.max() and x[0] == pytest.approx(0.0, abs=1e-9)
