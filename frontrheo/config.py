@@ -259,10 +259,11 @@ def _parse_value(key: str, value: Any, tolerances: dict[str, float]) -> Any:
         return _parse_roi(value)
     if key == "inlet_at":
         return _parse_pixel(value)
-    if key == "side_walls":
-        if not isinstance(value, bool):
+    if key == "side_walls":  # a TOML boolean, or a manifest cell's text "true" / "false"
+        flag = {"true": True, "false": False}.get(value.strip().lower()) if isinstance(value, str) else value
+        if not isinstance(flag, bool):
             raise SetupError(f"{value!r} must be true or false")
-        return value
+        return flag
     if kind is None:
         if not isinstance(value, str):
             raise SetupError(f"{value!r} must be text")

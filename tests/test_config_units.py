@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from frontrheo.config import build_setup, resolve_setup, sidecar_path
+from frontrheo.config import Setup, build_setup, resolve_setup, sidecar_path
 from frontrheo.errors import SetupError, UnitError
 from frontrheo.units import parse_quantity
 
@@ -117,3 +117,19 @@ def test_sidecar_values_of_the_wrong_type(tmp_path, toml, words):
     sidecar_path(video).write_text(toml + "\n")
     with pytest.raises((SetupError, UnitError), match=words):
         resolve_setup(video, {"height": None} if "height" in toml else {"height": "150um"})
+
+
+@pytest.mark.parametrize("toml", ["side_walls = 'no'", "side_walls = 0", "side_walls = [false]", "side_walls = {a = 1}"])
+def test_side_walls_other_than_true_or_false_is_refused(tmp_path, toml):
+    video = tmp_path / "rec.avi"
+    sidecar_path(video).write_text("height = '300um'\n" + toml + "\n")
+    with pytest.raises(SetupError, match="side-walls: .* must be true or false"):
+        resolve_setup(video, {})
+    with pytest.raises(SetupError, match="side_walls must be true or false"):
+        Setup(height=300e-6, side_walls=0)
+
+
+@pytest.mark.parametrize("text, flag", [("false", False), ("FALSE", False), (" true ", True)])
+def test_side_walls_as_a_manifest_cell_is_read(text, flag):
+    """A manifest CSV's cells are text: ``side_walls`` false there must read as the boolean."""
+    assert build_setup({"height": "300um", "side_walls": text}).side_walls is flag
