@@ -6,6 +6,7 @@ batch and comparison figures reuse them.
 """
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -199,9 +200,11 @@ def _raster_text(ax, text: str, size_pt: float) -> None:
 def report_figure(analysis: Analysis, path: str | Path) -> Path:
     """Write the analysis' report figure (PNG) to ``path``."""
     rh = analysis.rheology
+    title = _title(analysis)
     fig = plt.figure(figsize=(12, 13.5), dpi=DPI)  # a fixed layout: constrained layout would lay the text out thrice
+    top = 0.93 - 0.014 * max(title.count("\n") - 1, 0)  # room for each title line past two
     gs = fig.add_gridspec(4, 2, height_ratios=[0.9, 1, 1, 0.5], width_ratios=[1.6, 1], left=0.07, right=0.98,
-                          bottom=0.03, top=0.93, hspace=0.32, wspace=0.2)
+                          bottom=0.03, top=top, hspace=0.32, wspace=0.2)
     plot_overlay(fig.add_subplot(gs[0, 0]), analysis)
     plot_kymograph(fig.add_subplot(gs[0, 1]), analysis)
     plot_front(fig.add_subplot(gs[1, 0]), rh)
@@ -209,10 +212,14 @@ def report_figure(analysis: Analysis, path: str | Path) -> Path:
     plot_flow_curve(fig.add_subplot(gs[2, 0]), rh)
     plot_viscosity(fig.add_subplot(gs[2, 1]), rh)
     plot_budget(fig.add_subplot(gs[3, :]), analysis)
-    fig.suptitle(_title(analysis), fontsize=11)
+    fig.suptitle(title, fontsize=11)
     fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})  # half the encoding time of level 6, +13 % bytes
     plt.close(fig)
     return Path(path)
+
+
+#: characters per line of the report's title: a longer line runs off the figure's edges
+TITLE_WIDTH = 110
 
 
 def _title(analysis: Analysis) -> str:
@@ -223,7 +230,8 @@ def _title(analysis: Analysis) -> str:
         head += f", ΔP = {s.pressure or 0.0:.0f} Pa, p_c = {s.capillary_pressure:.0f} Pa"
     f = rh.model_fit
     if f is not None and f.failed:
-        head += f"\nthe {f.name} fit failed ({f.failed}): no value reported"
+        head += "\n" + "\n".join(textwrap.wrap(f"the {f.name} fit failed ({f.failed}): no value reported",
+                                              TITLE_WIDTH))
     elif rh.fluid in ("newtonian", "power-law"):
         from .uncertainty import budget_of
 

@@ -30,3 +30,20 @@ def test_a_panel_with_segments_has_their_legend():
     seg = pd.DataFrame({"x_mid_mm": [1.0, 2.0], "v_mm_s": [5.0, 4.0], "v_err_mm_s": [0.1, 0.1]})
     legend = _panel(seg)
     assert [t.get_text() for t in legend.get_texts()] == ["segments"]
+
+
+def test_a_failed_fits_title_is_wrapped_to_fit_the_figure():
+    """The report's title names a failed fit and why; a long reason is wrapped, not cut off
+    at the figure's edges."""
+    from pathlib import Path
+
+    from frontrheo.config import Setup
+    from frontrheo.report import TITLE_WIDTH, _title
+
+    reason = "undefined standard errors for η [mPa·s], x0 [mm]: the data do not determine the fit"
+    fit = SimpleNamespace(name="newtonian front (inertia and entrance)", failed=reason)
+    rh = SimpleNamespace(setup=Setup(height=150e-6, pressure=500.0), model_fit=fit, fluid="newtonian")
+    title = _title(SimpleNamespace(source=Path("s26.avi"), rheology=rh))
+    lines = title.split("\n")
+    assert len(lines) > 2 and max(map(len, lines)) <= TITLE_WIDTH
+    assert " ".join(lines[1:]) == f"the {fit.name} fit failed ({reason}): no value reported"
