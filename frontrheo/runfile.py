@@ -195,6 +195,9 @@ def read_run(path: str | Path) -> RunFile:
     with h5:
         missing = [k for k in REQUIRED_ATTRS if k not in h5.attrs]
         missing += [f"/trace/{k}" for k in ("t_s", "x_m") if f"trace/{k}" not in h5]
+        scene = _plain(h5.attrs.get("scene", "channel"))
+        if missing and scene != "channel":  # an sph run of another scene: no filling to read
+            raise RunFileError(f"{path}: a {scene} run, not a channel filling: it has no front trace")
         if missing:
             raise RunFileError(f"{path}: missing {', '.join(missing)} (required: "
                                f"{', '.join(REQUIRED_ATTRS)}, /trace/t_s, /trace/x_m)")

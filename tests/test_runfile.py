@@ -165,3 +165,13 @@ def test_degenerate_datasets_are_refused_before_they_are_read(tmp_path, run, mon
         h5["trace/x_m"] = np.array([b"a"] * len(run.t_s))
     with pytest.raises(RunFileError, match="array of numbers"):
         read_run(tmp_path / "text.h5")
+
+
+def test_a_run_of_another_scene_is_named_as_such(tmp_path):
+    """An sph run of a droplet or Poiseuille scene has no filling: sph render and compare say
+    so, rather than list every key of the contract as missing."""
+    path = tmp_path / "drop.h5"
+    with h5py.File(path, "w") as h5:
+        h5.attrs["scene"] = "droplet"
+    with pytest.raises(RunFileError, match=r"drop.h5: a droplet run, not a channel filling: it has no front trace$"):
+        read_run(path)
