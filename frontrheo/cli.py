@@ -220,6 +220,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # stdout's reader has gone (``| head``): nothing to tell it, nor the user
+        sys.stdout = None  # so that Python's flush of stdout at exit does not raise it again
+        return 141  # as a shell reports a command ended by SIGPIPE
     except Exception as exc:  # a bug, not bad input: still one line unless --debug
         if getattr(args, "debug", False):
             raise

@@ -108,3 +108,15 @@ def test_truncated_video_is_analysed_with_a_warning(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "truncated" in proc.stderr
     assert (out / "summary.json").exists()
+
+
+@pytest.mark.slow
+def test_a_reader_that_stops_reading_ends_the_command_quietly(tmp_path):
+    """``frontrheo inspect VIDEO | head -0``: the pipe closed before the summary is printed is
+    no error of frontrheo's (no ``error: unexpected BrokenPipeError``), the shell's SIGPIPE status."""
+    video = ROOT / "tests" / "data" / "wettingfront_example.mp4"
+    proc = subprocess.Popen([sys.executable, "-m", "frontrheo.cli", "inspect", str(video), "-o", str(tmp_path / "i")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()  # the reader gone before the first line
+    err = proc.stderr.read()
+    assert proc.wait(timeout=300) == 141 and "error" not in err and "Exception" not in err, err
