@@ -45,6 +45,8 @@ class Channel:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise SetupError(f"channel {name} must be positive, got {value!r} m")
+        if not isinstance(self.side_walls, bool):  # "false" would be truthy: the walls' f(α) kept
+            raise SetupError(f"side_walls must be true or false, got {self.side_walls!r}")
 
     @property
     def alpha(self) -> float:

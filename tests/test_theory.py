@@ -137,3 +137,10 @@ def test_equivalent_tube_length_at_a_flow_index():
         c_t, c_ch = resistance_coefficients(n, ch, tubes)
         assert equivalent_tube_length(ch, tubes, n) == pytest.approx(c_t / c_ch, rel=1e-15)
     assert equivalent_tube_length(ch, tubes, 0.5) != pytest.approx(equivalent_tube_length(ch, tubes), rel=0.01)
+
+
+@pytest.mark.parametrize("flag", ["false", 0, None])
+def test_a_channel_side_walls_other_than_a_boolean_is_refused(flag):
+    """frontrheo.Channel(…, side_walls="false") must not pass as a channel with walls (f(α))."""
+    with pytest.raises(SetupError, match="side_walls must be true or false"):
+        Channel(300e-6, 1e-3, side_walls=flag)
