@@ -336,6 +336,9 @@ def _check_feasible(case: ChannelCase, source: str) -> None:
     if not drive > 0:
         raise CaseError(f"{source}: ΔP + p_c = {drive:.4g} Pa ≤ 0: the liquid would not enter the channel")
     if case.model == "lumped":
+        if g.inlet == "experiment":
+            log.warning("%s: model = \"lumped\" is the quasi-steady front, started moving: inlet = \"experiment\" "
+                        "(the liquid from rest, the tube's inertia) applies to sph2d and sph3d only", source)
         return
     ds = case.spacing
     cells = {"height": g.height / ds}

@@ -76,6 +76,16 @@ def test_an_odd_particle_count_across_is_warned_of(caplog, model, spacing, warne
     assert ("centre line" in caplog.text) is warned
 
 
+@pytest.mark.parametrize("model, inlet, warned", [("lumped", "experiment", True), ("lumped", "quasi-steady", False),
+                                                  ("sph2d", "experiment", False)])
+def test_a_lumped_case_with_the_experiments_inlet_is_warned_of(caplog, model, inlet, warned):
+    """The lumped model is the quasi-steady front whatever the inlet: a case that asks for the
+    experiment's inlet must hear that it is not applied, not get that front unannounced."""
+    with caplog.at_level("WARNING", logger="sph.channel.case"):
+        parse_case(_case(model=model, channel__inlet=inlet), "case")
+    assert ("applies to sph2d and sph3d only" in caplog.text) is warned
+
+
 @pytest.mark.slow
 def test_cli_bad_case_one_line_no_output(tmp_path):
     case = tmp_path / "bad.toml"
