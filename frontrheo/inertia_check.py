@@ -69,8 +69,9 @@ class InertiaCheck:
             return [head]
         if not self.modelled:  # the quasi-steady model asked for
             return [head, f"warning: inertia and entrance take more than {SHARE_WARNING:.0%} of the drive: the "
-                          f"quasi-steady η (K) reported reads about {self.quasi_steady_bias:+.1%} off; "
-                          "--front-model auto fits them"]
+                          f"quasi-steady η (K) reported reads about {self.quasi_steady_bias:+.1%} off if the liquid "
+                          "carries them (--front-model auto fits them), not in a video of an sph run with the "
+                          "quasi-steady inlet, which leaves the tube's out (its sidecar asks for this model)"]
         shift = "" if self.quasi_steady_n_shift is None else f" and n by {self.quasi_steady_n_shift:+.3f}"
         return [head, f"warning: inertia and entrance take more than {SHARE_WARNING:.0%} of the drive: the "
                       f"quasi-steady fit would be off by {self.quasi_steady_bias:+.1%} in η (K){shift}"]

@@ -120,6 +120,8 @@ def test_the_quasi_steady_front_model_leaves_inertia_out(inertial_case):
     assert not rh.checks["inertia_modelled"] and "newtonian_quasi_steady" not in rh.fits
     assert rh.fits["newtonian"].params["eta"] / 1e-3 - 1 > 0.10  # the quasi-steady error, now reported
     assert any("not modelled" in n for n in rh.notes) and any("--front-model auto fits them" in n for n in rh.notes)
+    # not an instruction to refit a video of sph's quasi-steady inlet, which is right as it is
+    assert any("not in a video of an sph run with the quasi-steady inlet" in n for n in rh.notes)
 
 
 @pytest.mark.slow
