@@ -189,9 +189,10 @@ def _fit_notes(fits: dict[str, FitResult]) -> list[str]:
     """A warning for each failed fit (its values are left out of the summary) and the
     fits' own caveats."""
     notes = []
-    for f in fits.values():
-        if f.failed:
-            notes.append(f"the {f.name} fit failed ({f.failed}): its values are not reported")
+    for key, f in fits.items():
+        if f.failed:  # a quasi-steady fit beside one with inertia is named so: the reported fit is the other
+            name = f"{f.name} (quasi-steady, beside the one with inertia)" if key.endswith("_quasi_steady") else f.name
+            notes.append(f"the {name} fit failed ({f.failed}): its values are not reported")
             if f.name != "front exponent":  # undefined on tube-dominated fronts, where nobody needs it
                 log.warning(notes[-1])
         notes.extend(f"{f.name}: {n}" for n in f.notes)

@@ -142,3 +142,20 @@ def test_a_slow_viscous_front_is_not_warned_of():
     assert rh.checks["inertia_entrance_share_mean"] < 0.01
     assert not any(n.startswith("warning: inertia") for n in rh.notes)
     assert rh.fits["newtonian"].params["eta"] == pytest.approx(1.0, rel=0.01)  # end corrections: 0.2 %
+
+
+def test_a_failed_quasi_steady_fit_beside_one_with_inertia_is_named_so(caplog):
+    """A power-law fit with inertia is reported while the quasi-steady one that started it
+    failed (a simulated front from rest): the warning must name the quasi-steady fit, or it
+    reads as the failure of the fit the summary then reports."""
+    from types import SimpleNamespace
+
+    from frontrheo.analysis import _fit_notes
+
+    fits = {"power_law": SimpleNamespace(name="power-law front (inertia and entrance)", failed=None, notes=()),
+            "power_law_quasi_steady": SimpleNamespace(name="power-law front", failed="n at a bound", notes=())}
+    with caplog.at_level("WARNING"):
+        notes = _fit_notes(fits)
+    assert notes == ["the power-law front (quasi-steady, beside the one with inertia) fit failed (n at a bound): "
+                     "its values are not reported"]
+    assert "quasi-steady, beside the one with inertia" in caplog.text
