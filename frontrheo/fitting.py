@@ -66,8 +66,19 @@ def fit_quality(y, model) -> tuple[float, float]:
 def minimise(residual: Callable, params: lmfit.Parameters) -> lmfit.minimizer.MinimizerResult:
     """The least-squares fit every fit of frontrheo makes (lmfit's Levenberg–Marquardt):
     ``residual(p)`` with its non-finite entries (a model pushed out of its domain by a trial
-    step) replaced by a large penalty, so that the fit steps back instead of aborting."""
-    return lmfit.minimize(lambda p: np.where(np.isfinite(r := residual(p)), r, 1e6), params)
+    step) replaced by a penalty 1e6 times the largest residual at the start (at least 1e6),
+    so that the fit steps back instead of aborting or settling there (weighted residuals
+    of an exact simulated trace reach 1e7 and more)."""
+    penalty = []
+
+    def penalised(p):
+        r = np.asarray(residual(p), float)
+        finite = np.isfinite(r)
+        if not penalty:
+            penalty.append(1e6 * max(float(np.max(np.abs(r[finite]), initial=0.0)), 1.0))
+        return np.where(finite, r, penalty[0])
+
+    return lmfit.minimize(penalised, params)
 
 
 #: a reduced χ² below this means residuals far below the stated errors: data the model passes through

@@ -196,9 +196,10 @@ def test_front_position_of_a_far_out_trial_step_is_not_finite_rather_than_an_err
 
 
 def test_quasi_steady_power_law_fit_of_a_front_from_rest_fails_without_warnings():
-    """An sph2d slice's exact front started from rest (the experiment's inlet) drives the
-    quasi-steady power-law fit to K → 0, where its curve is infinite: the fit must come
-    back failed, with no NumPy warning from the reference shear rate of that curve."""
+    """An sph2d slice's exact front started from rest (the experiment's inlet) is no
+    quasi-steady power-law front: the fit must come back failed, with no NumPy warning, and
+    not settle on a trial step whose curve is infinite (K → 0, where a fixed penalty for the
+    non-finite residuals was smaller than the exact trace's weighted residuals)."""
     slice_, tubes = Channel(300e-6, 1e-3, side_walls=False), (Tube(0.02, 250e-6),)
     t = np.linspace(0.0, 0.0144, 200)
     x = integrate(t, 515.8, 1e-3, 1.0, slice_, tubes, Inertia(998.0), 0.0, 0.0, 0.0)[0]
@@ -207,4 +208,22 @@ def test_quasi_steady_power_law_fit_of_a_front_from_rest_fails_without_warnings(
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fit = fit_power_law_front(front, 515.8, slice_, tubes, K0=eta)
-    assert fit.failed and np.isnan(fit.params["gamma_ref"])
+    assert fit.failed and np.all(np.isfinite(fit.curve()))
+
+
+def test_minimise_steps_back_from_a_trial_step_out_of_the_models_domain():
+    """Weighted residuals of an exact simulated trace reach 1e9: a trial step that leaves the
+    model's domain (here ln k of k < 0) must cost more than the start, not a fixed 1e6 that
+    made the fit accept the step and stop there, at k = −7.7."""
+    import lmfit
+
+    from frontrheo.fitting import minimise
+
+    def residual(p):
+        with np.errstate(invalid="ignore"):
+            return np.full(3, 1e9 * (np.log(p["k"].value) - np.log(5.0)))
+
+    params = lmfit.Parameters()
+    params.add("k", value=20.0)  # the Gauss–Newton step from here lands at k = −7.7
+    out = minimise(residual, params)
+    assert out.params["k"].value == pytest.approx(5.0, rel=1e-9)
