@@ -75,6 +75,10 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
         notes.append("sph-2d is a vertical slice (f = 1): theory and analysis use the channel without side walls "
                      "(analysis_setup)")
     sim_rh = analyze_trace(run.trace(), setup)
+    if sim_rh.fluid != run.fluid["model"]:
+        notes.append(f"the sim trace reads as {sim_rh.fluid} ({sim_rh.fluid_reason}) though the run's fluid is "
+                     f"{run.fluid['model']}: the fluid is chosen from the trace as for a recording, and an exact "
+                     "trace shows any departure from the analysis' front model (docs/usage/compare.md)")
     t = np.asarray(run.t_s, float)
     theory = theory_front(run, setup, t)
     sim_front = pd.DataFrame({"t_s": t, "x_sim_mm": run.x_m * 1e3, "x_theory_mm": theory * 1e3})

@@ -203,3 +203,15 @@ def test_theory_velocity_of_a_run_from_rest_starts_at_rest(tmp_path, lumped):
     comp = compare(write_run(tmp_path / "rest.h5", replace(draft, x_m=x_rest)))
     x, u = theory_velocity(comp, run.t_s)
     assert u[0] < 0.05 * u.max() and x[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_note_says_when_the_trace_reads_as_another_fluid_than_the_runs(tmp_path):
+    """The fluid is chosen from the trace; where that is not the run's fluid, compare says so."""
+    t = np.linspace(0.0, 0.05, 400)
+    run = lumped_run(t, 300e-6, 1e-3, 500.0, (), {"model": "power-law", "K_Pa_sn": 0.1, "n": 0.6})
+    for fluid, noted in (({"model": "power-law", "K_Pa_sn": 0.1, "n": 0.6}, False),
+                         ({"model": "newtonian", "viscosity_Pa_s": 0.01}, True)):
+        path = tmp_path / f"{noted}.h5"
+        write_run(path, replace(run, fluid=fluid))
+        notes = compare(path).notes
+        assert any("reads as power-law" in n for n in notes) == noted
