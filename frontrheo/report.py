@@ -39,10 +39,13 @@ def _no_stress(ax, seg, what: str) -> bool:
 
 
 def _legend(ax, **kwargs) -> None:
-    """A legend of the labelled artists, none where nothing was drawn with a label (a panel
-    whose fit failed and that has no points)."""
+    """A legend of the labelled artists; where nothing was drawn with a label (a panel whose
+    fit failed and that has no points), a line saying so instead."""
     if ax.get_legend_handles_labels()[1]:
         ax.legend(**kwargs)
+    else:
+        ax.text(0.5, 0.5, "nothing to show: no full segment and no fit", ha="center", va="center",
+                transform=ax.transAxes)
 
 
 def plot_front(ax, rh: Rheology, label: str = "tracked", color="C0", model: bool = True):

@@ -1,5 +1,5 @@
-"""The report's panels: a legend of what was drawn, and none (no Matplotlib warning) where a
-panel has nothing labelled to show."""
+"""The report's panels: a legend of what was drawn, and a line saying so (no Matplotlib
+warning) where a panel has nothing labelled to show."""
 import warnings
 from types import SimpleNamespace
 
@@ -17,19 +17,20 @@ def _panel(segments: pd.DataFrame):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # Matplotlib's "No artists with labels" is a UserWarning
         plot_velocity(ax, SimpleNamespace(segments=segments, model_fit=None))
-    legend = ax.get_legend()
+    legend, texts = ax.get_legend(), [t.get_text() for t in ax.texts]
     plt.close(fig)
-    return legend
+    return legend, texts
 
 
-def test_a_panel_with_nothing_labelled_has_no_legend_and_warns_nothing():
-    assert _panel(pd.DataFrame(columns=["x_mid_mm", "v_mm_s", "v_err_mm_s"])) is None
+def test_a_panel_with_nothing_labelled_says_so_and_warns_nothing():
+    legend, texts = _panel(pd.DataFrame(columns=["x_mid_mm", "v_mm_s", "v_err_mm_s"]))
+    assert legend is None and texts == ["nothing to show: no full segment and no fit"]
 
 
 def test_a_panel_with_segments_has_their_legend():
     seg = pd.DataFrame({"x_mid_mm": [1.0, 2.0], "v_mm_s": [5.0, 4.0], "v_err_mm_s": [0.1, 0.1]})
-    legend = _panel(seg)
-    assert [t.get_text() for t in legend.get_texts()] == ["segments"]
+    legend, texts = _panel(seg)
+    assert [t.get_text() for t in legend.get_texts()] == ["segments"] and not texts
 
 
 def test_a_failed_fits_title_is_wrapped_to_fit_the_figure():
