@@ -172,6 +172,12 @@ class Setup:
         return Channel(self.height, self.width, self.side_walls)
 
     @property
+    def wall_distance(self) -> float:
+        """How far apart [m] the walls a recording shows are: the width w, seen from above; a
+        2-D slice's video (``side_walls`` False) shows the slice, its height b."""
+        return self.width if self.side_walls else self.height
+
+    @property
     def capillary_pressure(self) -> float:
         """Signed p_c [Pa] (0 when surface tension and contact angle are not given)."""
         if self.surface_tension is None:

@@ -37,7 +37,7 @@ def inspect_recording(path: str | Path, setup: Setup) -> Inspection:
     if setup.scale is not None:
         scale, how = setup.scale, "given"
     elif look.band.found:
-        scale, how = look.band.width_px / setup.width, "channel walls"
+        scale, how = look.band.width_px / setup.wall_distance, "channel walls"
     else:
         scale, how = None, "none: no walls found, pass --scale"
     return Inspection(Path(path), look, setup, setup.fps or source.fps, source.n_frames, scale, how)

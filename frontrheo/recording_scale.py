@@ -24,14 +24,14 @@ def frame_rate(container: float | None, given: float | None) -> tuple[float, str
 
 
 def image_scale(band: ChannelBand, setup: Setup) -> tuple[float, str]:
-    """The image scale [px/m] and its source: the setup's where given, else the channel's
-    width in px over its width w."""
+    """The image scale [px/m] and its source: the setup's where given, else the distance
+    between the walls in px over theirs (:attr:`Setup.wall_distance`: w, or a slice's b)."""
     if setup.scale is not None:
         return setup.scale, "given"
     if not band.found:
         raise TrackingError("no channel walls found in the recording, so the scale cannot be calibrated: "
                             "pass --scale (e.g. 20px/mm); frontrheo inspect shows what was found")
-    return band.width_px / setup.width, "channel walls"
+    return band.width_px / setup.wall_distance, "channel walls"
 
 
 def inlet_px(look: Survey, setup: Setup, px_per_m: float) -> float | None:

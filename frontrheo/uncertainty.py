@@ -143,7 +143,7 @@ def _realise(rh: Rheology, video: Video | None, base: dict, values: dict) -> tup
         if video.scale_source == "given":
             px_per_m = v["scale"]
         elif video.wall_width_px is not None:
-            px_per_m = v["wall_width_px"] / v["width"]
+            px_per_m = v["wall_width_px"] / (v["width"] if s.side_walls else v["height"])
         else:
             px_per_m = video.px_per_m
         ratio = video.px_per_m / px_per_m

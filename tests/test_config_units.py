@@ -133,3 +133,8 @@ def test_side_walls_other_than_true_or_false_is_refused(tmp_path, toml):
 def test_side_walls_as_a_manifest_cell_is_read(text, flag):
     """A manifest CSV's cells are text: ``side_walls`` false there must read as the boolean."""
     assert build_setup({"height": "300um", "side_walls": text}).side_walls is flag
+
+
+def test_the_walls_a_recording_shows_are_the_width_apart_or_a_slices_height():
+    assert Setup(height=300e-6, width=1e-3).wall_distance == 1e-3
+    assert Setup(height=300e-6, width=1e-3, side_walls=False).wall_distance == 300e-6

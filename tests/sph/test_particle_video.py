@@ -1,7 +1,7 @@
 """Videos drawn from the particles (sph.particle_view, sph render): the liquid's share of a pixel
 against blocks of known thickness, a slice's video whose tracked front follows the particle
-trace, frontrheo analyze on it with no flags (and without the scale: a one-line error, no
-crash), frame rates the run's frames allow, and the flow-curve plot of a segment whose n′
+trace, frontrheo analyze on it with no flags (and without the scale: the scale from the
+slice's walls, its height apart), frame rates the run's frames allow, and the flow-curve plot of a segment whose n′
 makes γ̇_w negative (the 'xerr must not contain negative values' crash)."""
 import json
 import tomllib
@@ -92,8 +92,9 @@ def test_a_slices_video_is_drawn_from_its_particles_and_tracks_their_front(slice
     summary = json.loads((tmp_path / "an" / "summary.json").read_text())
     assert summary["eta_Pa_s"] * 1e3 == pytest.approx(video["eta_mPa_s"], rel=1e-9)
     assert summary["K_Pa_sn"] == pytest.approx(video["K_Pa_sn"], rel=1e-9)
-    # a slice's recipe without its scale: the scale from the walls is far off, and analyze says
-    # why in one line instead of crashing
+    # a slice's recipe without its scale: the walls the slice's video shows are its height b
+    # apart (not the width w, which read the scale 3.3× low and η 0.29 mPa·s), so the scale
+    # from them is the rendering's within the walls' sub-pixel error
     (tmp_path / "bare").mkdir()
     bare = tmp_path / "bare" / "slice.tif"
     bare.write_bytes(video_path.read_bytes())
@@ -101,7 +102,11 @@ def test_a_slices_video_is_drawn_from_its_particles_and_tracks_their_front(slice
     bare.with_suffix(".toml").write_text("".join(l for l in text.splitlines(True) if not l.startswith("scale")))
     status = frontrheo(["analyze", str(bare), "-o", str(tmp_path / "bare_out"), "--quiet"])
     err = capsys.readouterr().err
-    assert status == 2 and "unexpected" not in err and len(err.strip().splitlines()) == 1, err
+    assert status == 0 and not err, err
+    walls = json.loads((tmp_path / "bare_out" / "summary.json").read_text())
+    assert walls["scale_source"] == "channel walls"
+    assert walls["px_per_mm"] == pytest.approx(run.rendering.px_per_m * 1e-3, rel=0.02)
+    assert walls["eta_Pa_s"] == pytest.approx(summary["eta_Pa_s"], rel=0.02)
 
 
 @pytest.mark.slow
