@@ -39,13 +39,10 @@ def _no_stress(ax, seg, what: str) -> bool:
 
 
 def _legend(ax, **kwargs) -> None:
-    """A legend of the labelled artists; where nothing was drawn with a label (a panel whose
-    fit failed and that has no points), a line saying so instead."""
+    """A legend of the labelled artists, none where nothing was drawn with a label (a panel
+    whose fit failed and that has no points: Matplotlib would warn)."""
     if ax.get_legend_handles_labels()[1]:
         ax.legend(**kwargs)
-    else:
-        ax.text(0.5, 0.5, "nothing to show: no full segment and no fit", ha="center", va="center",
-                transform=ax.transAxes)
 
 
 def plot_front(ax, rh: Rheology, label: str = "tracked", color="C0", model: bool = True):
@@ -72,6 +69,9 @@ def plot_velocity(ax, rh: Rheology, label: str = "segments", color="C0", model: 
         tt = np.linspace(rh.trace.t.min(), rh.trace.t.max(), 400)
         xx = fit.curve(tt)
         ax.plot(xx * 1e3, np.gradient(xx, tt) * 1e3, "k-", lw=1, label="model")
+    elif model and not len(seg):
+        ax.text(0.5, 0.5, "nothing to show: no full segment and no fit", ha="center", va="center",
+                transform=ax.transAxes)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("v [mm/s]")
     _legend(ax, fontsize=8)
