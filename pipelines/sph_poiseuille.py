@@ -1,58 +1,32 @@
 """Start-up plane Poiseuille flow (Morris et al. 1997) at three resolutions: relative L2 error of
 the velocity profile against the series solution at several times, and its convergence.
 
-    python pipelines/sph_poiseuille.py [--quick] [--h-ratio 1.8] [--out results/sph_poiseuille]
+    python pipelines/sph_poiseuille.py [--quick] [--h-ratio 1.8] [--gradient-correction]
+                                       [--out results/sph_poiseuille]
 
 d = 1 mm, ν = 1e-6 m²/s, F = 1e-4 m/s² (u_max = 1.25e-5 m/s), walls of wall particles
 (Adami BC), periodic along x. The benchmark resolution is d/ds = 40.
 """
 import argparse
 import json
-import time
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-TIMES = (0.05, 0.1, 0.2, 0.5, 1.0)
-
-
-def run(dim, per_gap, end, h_ratio=1.8):
-    from sph.case import parse_case
-    from sph.particles import ParticleType
-    from sph.scenes.poiseuille import poiseuille_velocity
-    from sph.simulation import Simulation
-
-    data = tomllib.loads((ROOT / "sph" / "cases" / f"poiseuille{dim}d.toml").read_text())
-    data.update(spacing=1e-3 / per_gap, end_time=end, solver={"h_ratio": h_ratio})
-    sim = Simulation(parse_case(data))
-    s, p, nu = sim.solver, sim.case.scene_params, sim.case.fluid.kinematic_viscosity
-    s.initialise()
-    errors, profiles, t0 = {}, {}, time.perf_counter()
-    for t in [t for t in TIMES if t <= end + 1e-12]:
-        while s.t < t - 1e-12:
-            s.advance(t - 1e-12)
-        a = s.f.to_numpy("x", "v", "kind")
-        fluid = a["kind"] == ParticleType.FLUID
-        y, u = a["x"][fluid, 1], a["v"][fluid, 0]
-        exact = poiseuille_velocity(y, s.t, p.gap, p.body_force, nu)
-        errors[t] = float(np.sqrt(np.sum((u - exact) ** 2) / np.sum(exact**2)))
-        profiles[t] = (y, u)
-    return {"dim": dim, "per_gap": per_gap, "n_fluid": s.n_fluid, "steps": s.steps,
-            "wall_s": time.perf_counter() - t0, "errors": errors}, profiles
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--h-ratio", type=float, default=1.8, help="h/ds (thesis: 1.8)")
+    ap.add_argument("--gradient-correction", action="store_true",
+                    help="the pressure gradient scaled by its lattice normalisation ([solver] gradient_correction)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sph_poiseuille"))
     args = ap.parse_args(argv)
     import taichi as ti
+
+    from sph.validation.poiseuille import run_startup
 
     ti.init(arch=ti.cpu, default_fp=ti.f64, log_level=ti.WARN)
     plan = [(2, 10, 0.5), (2, 20, 0.5)] if args.quick else \
@@ -61,7 +35,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     results, all_profiles = [], {}
     for dim, per_gap, end in plan:
-        r, prof = run(dim, per_gap, end, args.h_ratio)
+        r, prof = run_startup(dim, per_gap, end, args.h_ratio, args.gradient_correction)
         results.append(r)
         all_profiles[(dim, per_gap)] = prof
         errs = "  ".join(f"t={t:g}s: {100*e:.2f}%" for t, e in r["errors"].items())

@@ -22,6 +22,9 @@
     diffusion_number = 0.0278    # C_ν in Δt ≤ C_ν h²/ν (default 0.25/9, the thesis' Eq. 2.69;
                                  # Morris et al. 1997: 0.125)
     h_ratio = 1.8                # h/ds
+    gradient_correction = false  # scale the pressure gradient by the lattice normalisation C
+                                 # (sph.viscosity.gradient_correction: 1.0068 at 1.8 ds, 1.0375
+                                 # at 1.3 ds in 2D), exact for a linear pressure on the lattice
     surface_force = "csf"        # csf (γ as given) | pair_potential (the thesis' model: ε from
                                  # the calibration of sph.calibration, or epsilon as given)
 
@@ -66,6 +69,7 @@ class SolverOptions:
     h_ratio: float = 1.8
     surface_force: str = "csf"
     diffusion_number: float = DIFFUSION_NUMBER
+    gradient_correction: bool = False
 
 
 @dataclass(frozen=True)
@@ -116,6 +120,9 @@ def _build(cls, table, where: str):
         elif kind == "str":
             if not isinstance(value, str):
                 raise CaseError(f"{where}: {name!r} must be a string, got {value!r}")
+        elif kind == "bool":
+            if not isinstance(value, bool):
+                raise CaseError(f"{where}: {name!r} must be true or false, got {value!r}")
         values[name] = value
     try:
         return cls(**values)

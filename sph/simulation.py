@@ -170,7 +170,8 @@ class Simulation(TimeLoop):
             region_upper=domain.region_upper, epsilon=epsilon, sigma=sigma,
             surface_tension=gamma if csf else 0.0, csf_calibration=csf_constants,
             free_surface=self.scene.free_surface, h_ratio=case.solver.h_ratio,
-            cfl=case.solver.cfl, diffusion_number=case.solver.diffusion_number)
+            cfl=case.solver.cfl, diffusion_number=case.solver.diffusion_number,
+            gradient_correction=case.solver.gradient_correction)
         self.solver = Solver(particles, config)
         self.scene.attach(self.solver)
         self.diagnostics = Diagnostics(self.solver)
@@ -184,6 +185,7 @@ class Simulation(TimeLoop):
             "calibration_source": source, "n_fluid": particles.count(ParticleType.FLUID),
             "n_wall": particles.count(ParticleType.WALL), "end_time_s": case.end_time,
             "precision": case.solver.precision,
+            "gradient_correction": case.solver.gradient_correction,
             **{f"fluid_{key}": (math.nan if v is None else v) for key, v in asdict(fluid).items()},
             **{f"scene_{key}": v for key, v in asdict(case.scene_params).items()},
         }

@@ -72,7 +72,7 @@ from .particles import N_TYPES, ParticleSet, ParticleType
 from .solver_config import SKIN, SolverConfig, max_neighbours
 from .stages import SceneStages
 from .surface_force import SurfaceForce, capillary_time_step
-from .viscosity import Newtonian, laminar_term, lattice_correction
+from .viscosity import Newtonian, gradient_correction, laminar_term, lattice_correction
 from .walls import AdamiWalls
 
 log = logging.getLogger(__name__)
@@ -121,6 +121,8 @@ class Solver:
         self.g = ti.Vector(list(config.gravity))
         self.eta2 = 0.01 * config.h**2
         self.visc_correction = lattice_correction(config.spacing, config.h, config.dim)
+        self.pressure_correction = (gradient_correction(config.spacing, config.h, config.dim)
+                                    if config.gradient_correction else 1.0)
         self.vec = ti.types.vector(self.dim, float)
         self.density_acc = ti.types.struct(rho=float, grad=self.vec)
         self.force_acc = ti.types.struct(a=self.vec, visc=self.vec, virial=float, v=self.vec, p_rho2=float,
@@ -202,6 +204,8 @@ class Solver:
         gf = self.kernel.grad_factor(rr)
         # the conservative pair forces, F_ij = m_i c r_ij: pressure, anti-clumping, pair potential
         c = -mj * (acc.p_rho2 + self.f.p_rho2[j]) * gf
+        if ti.static(self.pressure_correction != 1.0):
+            c *= self.pressure_correction
         if ti.static(self.has_pair):
             eps = self._epsilon(self.f.kind[j])
             art = ti.select(eps != 0.0, self.r_art, 0.0)  # branch-free: where ε = 0, both terms are 0

@@ -26,6 +26,8 @@ class SolverConfig:
     region_lower, region_upper : the box the fluid must stay in (wall leak detection)
     cfl : acoustic Courant number C in Δt ≤ C h/c0
     diffusion_number : C_ν in the viscous limit Δt ≤ C_ν h²/ν (sph.integrator)
+    gradient_correction : scale the pressure gradient by the lattice normalisation C of
+        sph.viscosity.gradient_correction (exact for a linear pressure on the lattice)
     """
 
     dim: int
@@ -47,6 +49,7 @@ class SolverConfig:
     h_ratio: float = 1.8
     cfl: float = 0.25
     diffusion_number: float = DIFFUSION_NUMBER
+    gradient_correction: bool = False
 
     @property
     def h(self) -> float:

@@ -39,6 +39,7 @@
     cfl = 0.25                   # acoustic Courant number
     diffusion_number = 0.125     # C_ν in the viscous limit Δt ≤ C_ν h²/ν (default 0.25/9: sph.case_limits)
     h_ratio = 1.8                # h/ds
+    gradient_correction = false  # the pressure gradient scaled by its lattice normalisation (sph.case)
     sound_speed = "3m/s"         # c0; default max(10 v_max, sqrt(100 p_max/ρ0)) from the lumped curve
     surface_force = "csf"        # the meniscus' shape: "csf" (default with γ and θ) keeps it with a
                                  #   surface force (sph.channel.scene); "none": a bare free surface
@@ -269,7 +270,8 @@ def _solver(data: dict, source: str, fluid: ChannelFluid) -> ChannelSolver:
     fluid has a surface tension)."""
     where = f"{source}: [solver]"
     so = _table(data, "solver", {"precision", "cfl", "h_ratio", "diffusion_number", "sound_speed",
-                                 "shear_rate_min", "shear_rate_max", "surface_force"}, source, required=False)
+                                 "shear_rate_min", "shear_rate_max", "surface_force", "gradient_correction"},
+                source, required=False)
     defaults = ChannelSolver()
     cfl, h_ratio = _number(so, "cfl", where, False), _number(so, "h_ratio", where, False)
     diffusion = _number(so, "diffusion_number", where, False)
@@ -280,7 +282,10 @@ def _solver(data: dict, source: str, fluid: ChannelFluid) -> ChannelSolver:
         sound_speed=_dimensioned(so, "sound_speed", "velocity", "m/s", where),
         shear_rate_min=_dimensioned(so, "shear_rate_min", "rate", "1/s", where),
         shear_rate_max=_dimensioned(so, "shear_rate_max", "rate", "1/s", where),
-        surface_force=so.get("surface_force", "csf" if fluid.surface_tension else "none"))
+        surface_force=so.get("surface_force", "csf" if fluid.surface_tension else "none"),
+        gradient_correction=so.get("gradient_correction", defaults.gradient_correction))
+    if not isinstance(solver.gradient_correction, bool):
+        raise CaseError(f"{where}: gradient_correction must be true or false, got {solver.gradient_correction!r}")
     if solver.precision not in ("f64", "f32"):
         raise CaseError(f"{where}: precision must be 'f64' or 'f32'")
     if not (0 < solver.cfl <= 1 and 1.0 < solver.h_ratio <= 2.5):

@@ -69,6 +69,7 @@ class ChannelSolver:
     shear_rate_min: float | None = None
     shear_rate_max: float | None = None
     surface_force: str = "none"
+    gradient_correction: bool = False
 
 
 @dataclass(frozen=True)

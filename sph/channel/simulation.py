@@ -114,7 +114,7 @@ class ChannelSimulation(TimeLoop):
             periodic=domain.periodic, region_lower=domain.region_lower, region_upper=domain.region_upper,
             surface_tension=gamma, csf_calibration=csf_constants,
             free_surface=True, h_ratio=case.solver.h_ratio, cfl=case.solver.cfl,
-            diffusion_number=case.solver.diffusion_number)
+            diffusion_number=case.solver.diffusion_number, gradient_correction=case.solver.gradient_correction)
         self.solver = Solver(self.particles, self.config)
         self.solver.steps_per_launch = STEPS_PER_LAUNCH
         scene.attach(self.solver)

@@ -19,10 +19,10 @@ JITTER = 0.1
 
 
 def droplet_case(dim, size, spacing=DS, shape="box", viscosity=1e-2, amplitude=0.0, end_time=1e-3,
-                 model="csf", start=None, packing=0, **fluid):
+                 model="csf", start=None, packing=0, solver=None, **fluid):
     """A droplet case; ``start`` = (run.h5, V) starts from that run's last snapshot with the
     mode-2 velocity V [m/s] instead of the shape perturbation ``amplitude``; ``packing`` k > 0
-    jitters the lattice by JITTER ds with seed k."""
+    jitters the lattice by JITTER ds with seed k; ``solver``: more [solver] keys."""
     drop = {"shape": shape, "size": size, "mode2_amplitude": amplitude}
     if packing:
         drop.update(jitter=JITTER, seed=packing)
@@ -31,7 +31,7 @@ def droplet_case(dim, size, spacing=DS, shape="box", viscosity=1e-2, amplitude=0
     return {"scene": "droplet", "dimension": dim, "spacing": spacing, "end_time": end_time,
             "fluid": {"density": RHO, "viscosity": viscosity, **fluid},
             "output": {"snapshot_interval": end_time},
-            "solver": {"surface_force": model},
+            "solver": {"surface_force": model, **(solver or {})},
             "droplet": drop}
 
 
@@ -56,12 +56,13 @@ def capillary_time(dim, size):
     return math.sqrt(RHO * r**3 / GAMMA)
 
 
-def relaxed_laplace(dim, n, spacing, fluid, model, viscosity, relax, csf_calibration=None, packing=0):
-    """Relax an n-particle-wide square/cube (``packing``: see droplet_case); γ from the last
-    40 % of the run."""
+def relaxed_laplace(dim, n, spacing, fluid, model, viscosity, relax, csf_calibration=None, packing=0,
+                    solver=None):
+    """Relax an n-particle-wide square/cube (``packing``, ``solver``: see droplet_case); γ from
+    the last 40 % of the run."""
     size = n * spacing
     data = droplet_case(dim, size, spacing, viscosity=viscosity, model=model,
-                        end_time=relax * capillary_time(dim, size), packing=packing, **fluid)
+                        end_time=relax * capillary_time(dim, size), packing=packing, solver=solver, **fluid)
     sim, s, wall = run(data, csf_calibration=csf_calibration)
     last = int(0.6 * len(s["time_s"]))
     tail = s["surface_tension_N_per_m"][last:]

@@ -10,20 +10,9 @@ import pytest
 from sph.case import parse_case
 from sph.particles import ParticleType
 from sph.simulation import Simulation
+from sph.validation.hydrostatic import pressure_profile_error
 
 from sph_cases import example_case
-
-
-def pressure_profile_error(x, p, height, rho_g, spacing, h):
-    """max |⟨p⟩_bin − ρ g (H − z)| / (ρ g H) over bins of 2 ds below H − 2h."""
-    z = x[:, -1]
-    edges = np.arange(0.0, height - 2 * h, 2 * spacing)
-    worst = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        m = (z >= lo) & (z < hi)
-        if m.any():
-            worst = max(worst, abs(p[m].mean() - rho_g * (height - z[m].mean())))
-    return worst / (rho_g * height)
 
 
 @pytest.mark.slow
@@ -40,8 +29,8 @@ def test_column_at_rest():
     fluid = a["kind"] == ParticleType.FLUID
     p = case.scene_params
     rho_g = case.fluid.density * p.gravity
-    err = pressure_profile_error(a["x"][fluid], a["p"][fluid], p.height, rho_g, case.spacing,
-                                 sim.solver.config.h)
+    err, _, _ = pressure_profile_error(a["x"][fluid], a["p"][fluid], p.height, rho_g, case.spacing,
+                                       sim.solver.config.h)
     assert err < 0.02, err
     assert rows[-1]["density_error_max"] < 0.01
     ke = np.array([r["kinetic_energy_J"] for r in rows])
@@ -73,6 +62,30 @@ def test_short_smoothing_length_steepens_the_column_by_the_gradient_normalisatio
     ratio = slope / (case.fluid.density * p.gravity)
     correction = gradient_correction(case.spacing, sim.solver.config.h, 2)
     assert abs(ratio - correction) < 0.01, (ratio, correction)  # measured 1.0325 vs 1.0375
-    err = pressure_profile_error(a["x"][fluid], pr, p.height, case.fluid.density * p.gravity,
-                                 case.spacing, sim.solver.config.h)
+    err, _, _ = pressure_profile_error(a["x"][fluid], pr, p.height, case.fluid.density * p.gravity,
+                                       case.spacing, sim.solver.config.h)
     assert err > 0.02
+
+
+@pytest.mark.slow
+def test_the_gradient_correction_makes_the_short_smoothing_length_column_exact():
+    """The same column with ``[solver] gradient_correction``: the pressure gradient scaled by C
+    rests at ρ g (measured slope 1.0325 ρ g without it), and the profile is within the 2 %
+    target (0.38 % at H/ds = 20 in pipelines/sph_smoothing_length.py, against 3.3 % without)."""
+    case = parse_case(example_case("hydrostatic2d.toml", spacing=5e-5, end_time=0.05,
+                                   solver={"h_ratio": 1.3, "gradient_correction": True}))
+    sim = Simulation(case)
+    sim.solver.initialise()
+    while sim.solver.t < case.end_time:
+        sim.solver.step()
+    a = sim.solver.f.to_numpy("x", "p", "kind")
+    fluid = a["kind"] == ParticleType.FLUID
+    p = case.scene_params
+    z, pr = a["x"][fluid, 1], a["p"][fluid]
+    below = z < p.height - 2 * sim.solver.config.h
+    ratio = -np.polyfit(z[below], pr[below], 1)[0] / (case.fluid.density * p.gravity)
+    assert abs(ratio - 1.0) < 0.01, ratio
+    err, _, _ = pressure_profile_error(a["x"][fluid], pr, p.height, case.fluid.density * p.gravity,
+                                       case.spacing, sim.solver.config.h)
+    assert err < 0.02, err
+

@@ -37,6 +37,7 @@ def _channel(**top):
     ("droplet2d.toml", dict(output__diagnostics_interval=-1.0), "diagnostics_interval = -1 s is outside"),
     ("droplet2d.toml", dict(droplet__size=math.inf), "[droplet]: 'size' must be finite"),
     ("poiseuille2d.toml", dict(poiseuille__body_force=math.nan), "'body_force' must be finite"),
+    ("hydrostatic2d.toml", dict(solver={"gradient_correction": 1}), "'gradient_correction' must be true or false"),
 ])
 def test_case_quantities_are_range_checked(name, change, message):
     with pytest.raises(CaseError, match=message.replace("(", r"\(").replace(")", r"\)")
@@ -59,6 +60,7 @@ def test_case_quantities_are_range_checked(name, change, message):
     (dict(output={"snapshot_interval": "0s"}), "snapshot_interval = 0 s is outside"),
     (dict(solver={"cfl": 0}), "cfl must be in (0, 1]"),
     (dict(solver={"h_ratio": 0}), "h_ratio in (1, 2.5]"),
+    (dict(solver={"gradient_correction": "yes"}), "gradient_correction must be true or false, got 'yes'"),
     (dict(solver={"sound_speed": "1e9m/s"}), "sound_speed = 1e+09 m/s is outside"),
     (dict(solver={"shear_rate_min": "10/s", "shear_rate_max": "1/s"}), "must be below shear_rate_max"),
 ])
