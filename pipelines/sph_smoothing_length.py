@@ -133,12 +133,12 @@ def figure(report: dict, path: Path) -> None:
     ax.set(xlabel="h / ds", ylabel="|error| [%]", yscale="log",
            title="accuracy (dotted: targets; ×: the run failed)")
     ax.legend(fontsize=7)
-    for dim, marker in (("2d", "o"), ("3d", "s")):
+    for dim, marker, colour, target in (("2d", "o", "C0", 150), ("3d", "s", "C3", 500)):
         ns = np.array([r["cost"][dim]["ns"] for r in report.values()])
-        bx.plot(h, ns, marker=marker, label=f"{dim.upper()} step [ns/particle/step]")
-        bx.plot(h, ns * 1.8 / h, marker=marker, ls="--", label=f"{dim.upper()} per simulated time (× 1.8/h)")
-    bx.axhline(150, color="C0", lw=0.6, ls=":")
-    bx.axhline(500, color="C1", lw=0.6, ls=":")
+        bx.plot(h, ns, marker=marker, color=colour, label=f"{dim.upper()} step [ns/particle/step]")
+        bx.plot(h, ns * 1.8 / h, marker=marker, color=colour, ls="--",
+                label=f"{dim.upper()} per simulated time (× 1.8/h)")
+        bx.axhline(target, color=colour, lw=0.6, ls=":")
     bx.set(xlabel="h / ds", ylabel="ns per particle", yscale="log", title="cost, CSF, ~10 K particles (dotted: targets)")
     bx.legend(fontsize=7)
     fig.tight_layout()
