@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from .decimals import fixed
+
 
 def format_batch(table: pd.DataFrame, groups: dict[str, dict], out: Path) -> str:
     """The terminal summary: one line per recording, one per group."""
@@ -17,7 +19,7 @@ def format_batch(table: pd.DataFrame, groups: dict[str, dict], out: Path) -> str
     for name, g in groups.items():
         s = g["stats"]
         if s["fluid"] == "newtonian" and s["eta_mPa_s"] is not None:
-            est = f"η = {s['eta_mPa_s']:.4f} ± {_fmt(s['eta_std_mPa_s'])} mPa·s"
+            est = f"η = {fixed(s['eta_mPa_s'])} ± {_fmt(s['eta_std_mPa_s'])} mPa·s"
         else:
             est = f"K = {_fmt(s['K_Pa_sn'])} ± {_fmt(s['K_std_Pa_sn'])} Pa·sⁿ, n = {_fmt(s['n'])} ± {_fmt(s['n_std'])}"
         n = s["n_replicates"]
@@ -29,7 +31,7 @@ def format_batch(table: pd.DataFrame, groups: dict[str, dict], out: Path) -> str
 
 def _estimate_text(eta, K, n, fluid) -> str:
     if fluid == "newtonian" and pd.notna(eta):
-        return f"η = {eta:.4f} mPa·s  "
+        return f"η = {fixed(eta)} mPa·s  "
     if fluid == "power-law" and pd.notna(K):
         return f"K = {K:.4g} Pa·sⁿ, n = {n:.3f}  "
     return ""
@@ -53,7 +55,7 @@ def format_pressure_series(series: dict[str, dict]) -> str:
         if f["failed"]:
             lines.append(f"  pressure series {group}: the fit failed ({f['failed']})")
             continue
-        est = (f"η = {f['eta_Pa_s'] * 1e3:.4f} ± {f['eta_u_Pa_s'] * 1e3:.2g} mPa·s" if f["fluid"] == "newtonian" else
+        est = (f"η = {fixed(f['eta_Pa_s'] * 1e3)} ± {f['eta_u_Pa_s'] * 1e3:.2g} mPa·s" if f["fluid"] == "newtonian" else
                f"K = {f['K_Pa_sn']:.4g} ± {f['K_u_Pa_sn']:.2g} Pa·sⁿ, n = {f['n']:.4f} ± {f['n_u']:.2g}; "
                f"τ = {f['tau_ref_Pa']:.4g} ± {f['tau_ref_u_Pa']:.2g} Pa at γ̇_ref = {f['gamma_ref_1_s']:.4g} 1/s")
         lines.append(f"  pressure series {group} ({', '.join(f'{p:g}' for p in f['pressures_Pa'])} Pa): {est}, "

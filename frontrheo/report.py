@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 
 from .analysis import Analysis, Rheology  # noqa: E402
+from .decimals import fixed  # noqa: E402
 
 
 def _model_params(rh: Rheology):
@@ -241,7 +242,7 @@ def _title(analysis: Analysis) -> str:
         b = budget_of(analysis)
         u = {} if b is None else {k: e.combined for k, e in b.estimates.items()}
         if rh.fluid == "newtonian":
-            head += (f"\nη = {f.params['eta'] * 1e3:.4f} ± {u.get('eta', f.stderr['eta']) * 1e3:.2g} mPa·s "
+            head += (f"\nη = {fixed(f.params['eta'] * 1e3)} ± {u.get('eta', f.stderr['eta']) * 1e3:.2g} mPa·s "
                      f"(Newtonian; ± {'combined' if 'eta' in u else 'statistical'} standard uncertainty)")
         else:
             head += (f"\nK = {f.params['K']:.4g} ± {u.get('K', f.stderr['K']):.2g} Pa·sⁿ, n = {f.params['n']:.4f} ± "

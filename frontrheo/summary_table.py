@@ -5,6 +5,7 @@ from pathlib import Path
 
 from .analysis import EXPONENT_TUBE_SHARE
 from .analysis_result import Analysis
+from .decimals import fixed
 
 COLUMNS = [("x_mid_mm", "x_mid mm", "{:8.2f}"), ("v_mm_s", "v mm/s", "{:9.3f}"),
            ("tau_w_Pa", "τ_w Pa", "{:8.3f}"), ("gamma_a_1_s", "γ̇_a 1/s", "{:9.1f}"),
@@ -30,10 +31,10 @@ def format_summary(analysis: Analysis, out: Path | None = None) -> str:
     f = {k: v for k, v in rh.fits.items() if not v.failed}  # failed fits are named in the notes
     if rh.fluid == "newtonian" and "newtonian" in f:
         nf = f["newtonian"]
-        lines.append(f"  η = {nf.params['eta'] * 1e3:.4f} ± {nf.stderr['eta'] * 1e3:.2g} (stat) mPa·s "
+        lines.append(f"  η = {fixed(nf.params['eta'] * 1e3)} ± {nf.stderr['eta'] * 1e3:.2g} (stat) mPa·s "
                      f"({_how(nf)}; R² = {nf.r_squared:.6f}, MSE = {nf.mse * 1e6:.3g} mm²)")
     if "newtonian_quasi_steady" in f and rh.fluid == "newtonian":
-        lines.append(f"  quasi-steady fit beside it: η = {f['newtonian_quasi_steady'].params['eta'] * 1e3:.4f} mPa·s")
+        lines.append(f"  quasi-steady fit beside it: η = {fixed(f['newtonian_quasi_steady'].params['eta'] * 1e3)} mPa·s")
     if "power_law" in f:
         pf = f["power_law"]
         lines.append(f"  power law: K = {pf.params['K']:.4g} ± {pf.stderr['K']:.2g} Pa·sⁿ, "
