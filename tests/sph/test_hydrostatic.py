@@ -39,31 +39,36 @@ def test_column_at_rest():
     assert np.all((x[:, 0] > 0) & (x[:, 0] < p.width) & (x[:, 1] > 0))
 
 
-@pytest.mark.slow
-def test_short_smoothing_length_steepens_the_column_by_the_gradient_normalisation():
-    """Where the fast setting fails: at h = 1.3 ds the symmetric pressure gradient sums to
-    1/C of the exact gradient on the particle lattice (C = 1.0375 in 2D, sph.viscosity
-    .gradient_correction; 1.0068 at h = 1.8 ds), so the column at rest carries a pressure
-    gradient C ρ g — 3.7 % too steep, beyond the 2 % profile target at any resolution."""
+def _short_kernel_column(**solver):
+    """The 2D column, H/ds = 20, at h = 1.3 ds to rest: its pressure slope over ρ g below the
+    top 2h, its profile error (of ρ g H) and the lattice normalisation C."""
     from sph.viscosity import gradient_correction
 
     case = parse_case(example_case("hydrostatic2d.toml", spacing=5e-5, end_time=0.05,
-                                   solver={"h_ratio": 1.3}))
+                                   solver={"h_ratio": 1.3, **solver}))
     sim = Simulation(case)
     sim.solver.initialise()
     while sim.solver.t < case.end_time:
         sim.solver.step()
     a = sim.solver.f.to_numpy("x", "p", "kind")
     fluid = a["kind"] == ParticleType.FLUID
-    p = case.scene_params
+    p, h = case.scene_params, sim.solver.config.h
+    rho_g = case.fluid.density * p.gravity
     z, pr = a["x"][fluid, 1], a["p"][fluid]
-    below = z < p.height - 2 * sim.solver.config.h
-    slope = -np.polyfit(z[below], pr[below], 1)[0]
-    ratio = slope / (case.fluid.density * p.gravity)
-    correction = gradient_correction(case.spacing, sim.solver.config.h, 2)
+    below = z < p.height - 2 * h
+    ratio = -np.polyfit(z[below], pr[below], 1)[0] / rho_g
+    err, _, _ = pressure_profile_error(a["x"][fluid], pr, p.height, rho_g, case.spacing, h)
+    return ratio, err, gradient_correction(case.spacing, h, 2)
+
+
+@pytest.mark.slow
+def test_short_smoothing_length_steepens_the_column_by_the_gradient_normalisation():
+    """Where the fast setting fails: at h = 1.3 ds the symmetric pressure gradient sums to
+    1/C of the exact gradient on the particle lattice (C = 1.0375 in 2D, sph.viscosity
+    .gradient_correction; 1.0068 at h = 1.8 ds), so the column at rest carries a pressure
+    gradient C ρ g — 3.7 % too steep, beyond the 2 % profile target at any resolution."""
+    ratio, err, correction = _short_kernel_column()
     assert abs(ratio - correction) < 0.01, (ratio, correction)  # measured 1.0325 vs 1.0375
-    err, _, _ = pressure_profile_error(a["x"][fluid], pr, p.height, case.fluid.density * p.gravity,
-                                       case.spacing, sim.solver.config.h)
     assert err > 0.02
 
 
@@ -72,20 +77,6 @@ def test_the_gradient_correction_makes_the_short_smoothing_length_column_exact()
     """The same column with ``[solver] gradient_correction``: the pressure gradient scaled by C
     rests at ρ g (measured slope 1.0325 ρ g without it), and the profile is within the 2 %
     target (0.38 % at H/ds = 20 in pipelines/sph_smoothing_length.py, against 3.3 % without)."""
-    case = parse_case(example_case("hydrostatic2d.toml", spacing=5e-5, end_time=0.05,
-                                   solver={"h_ratio": 1.3, "gradient_correction": True}))
-    sim = Simulation(case)
-    sim.solver.initialise()
-    while sim.solver.t < case.end_time:
-        sim.solver.step()
-    a = sim.solver.f.to_numpy("x", "p", "kind")
-    fluid = a["kind"] == ParticleType.FLUID
-    p = case.scene_params
-    z, pr = a["x"][fluid, 1], a["p"][fluid]
-    below = z < p.height - 2 * sim.solver.config.h
-    ratio = -np.polyfit(z[below], pr[below], 1)[0] / (case.fluid.density * p.gravity)
+    ratio, err, _ = _short_kernel_column(gradient_correction=True)
     assert abs(ratio - 1.0) < 0.01, ratio
-    err, _, _ = pressure_profile_error(a["x"][fluid], pr, p.height, case.fluid.density * p.gravity,
-                                       case.spacing, sim.solver.config.h)
     assert err < 0.02, err
-
