@@ -70,10 +70,14 @@ def run_case(args) -> int:
     check_output(args.output, args.case)
     case = load_case(args.case)
     if case.scene == "channel":  # lumped | sph2d | sph3d (sph.channel.simulation)
-        from .channel.simulation import run_channel
+        from .channel.scene import Channel
+        from .channel.simulation import run_channel, run_end
 
         if case.model != "lumped":
             check_resources(case, args.case, args.output, args.arch)
+            scene = Channel.of_case(case)
+            check_steps(args.case, run_end(case, scene), case.solver.cfl, case.solver.h_ratio * case.spacing,
+                        scene.sound_speed())
         with _solver_stops():
             summary = run_channel(case, args.output, arch=args.arch, quiet=args.quiet)
         log.info("wrote %s (%s, %d steps, %.1f s)", args.output, summary["model"], summary["steps"],

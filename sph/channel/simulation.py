@@ -61,6 +61,15 @@ def run_channel(case: ChannelCase, output, arch: str = "cpu", quiet: bool = True
         return sim.write(output, progress)
 
 
+def run_end(case: ChannelCase, scene) -> float:
+    """The solver's time at which an SPH channel run of ``case`` ends at the latest [s]: the
+    case's end time, or without one :data:`TIME_CAP` times the lumped time to the end position
+    (the solver's clock starts at the trace's t0)."""
+    if case.end_time is not None:
+        return case.end_time - scene.t0
+    return TIME_CAP * (scene.t_end - scene.t0)
+
+
 def _run_lumped(case: ChannelCase, output) -> dict:
     from dataclasses import replace
 
@@ -157,8 +166,7 @@ class ChannelSimulation(TimeLoop):
         ``[output] snapshot_interval``), each an interval after the last."""
         case, scene = self.case, self.scene
         span = scene.t_end - scene.t0
-        end = (case.end_time - scene.t0) if case.end_time is not None else TIME_CAP * span
-        return Schedule(end, Cadence(span / DIAGNOSTIC_ROWS),
+        return Schedule(run_end(case, scene), Cadence(span / DIAGNOSTIC_ROWS),
                         Cadence(case.output.snapshot_interval or span / SNAPSHOTS))
 
     def write(self, output, progress=None) -> dict:

@@ -101,6 +101,18 @@ def test_a_run_of_too_many_steps_is_refused_with_the_estimate(tmp_path, capsys):
     assert not list(tmp_path.glob("*.h5*"))
 
 
+def test_a_channel_run_of_too_many_steps_is_refused_before_it_starts(tmp_path, capsys):
+    """The shipped water case to 1000 s instead of 4 mm: 5.2e8 acoustic steps (days of wall
+    time) are refused with the estimate, before any particle is made."""
+    case = tmp_path / "long.toml"
+    case.write_text((CASES / "channel" / "water_300um.toml").read_text()
+                    .replace('end_position = "4mm"', 'end_time = "1000s"'))
+    assert main(["run", str(case), "-o", str(tmp_path / "run.h5"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("error: ") and "at least 5.18e+08 time steps" in err and "more than the 1e+08" in err
+    assert not list(tmp_path.glob("*.h5*"))
+
+
 def test_an_unexpected_error_is_one_line_exit_3_and_debug_shows_it(tmp_path, monkeypatch, capsys):
     import sph.case
 
