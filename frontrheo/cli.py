@@ -129,12 +129,11 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:
-    from .config import parse_values, read_sidecar, Setup
+    from .config import parse_values, setup_values, Setup
     from .inspect import format_inspection, inspect_recording, write_inspection
     from .results_folder import atomic_folder, check_target, safe_name
 
-    values = {**{k.replace("-", "_"): v for k, v in read_sidecar(args.video).items()},
-              **{k: v for k, v in setup_flags(args).items() if v is not None and v != []}}
+    values = setup_values(args.video, setup_flags(args))
     values.setdefault("height", "100um")  # inspecting needs no geometry but the width, for the scale
     setup = Setup(**parse_values(values)).checked()
     out = Path(args.out) if args.out else Path("results") / f"{safe_name(Path(args.video).stem)}-inspect"

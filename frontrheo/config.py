@@ -225,11 +225,12 @@ def parse_tube(text: str) -> tuple[Tube, dict[str, float]]:
     return Tube(length.value, radius.value), tol
 
 
-def parse_values(values: Mapping[str, Any]) -> dict[str, Any]:
+def parse_values(values: Mapping[str, Any], source: Path | None = None) -> dict[str, Any]:
     """Raw key → text values (flags, sidecar, manifest row) → :class:`Setup` arguments.
 
     Keys may use ``-`` or ``_``; ``None`` values are ignored; an unknown key or a value
-    that does not parse is an error naming the key.
+    that does not parse is an error naming the key: as the file ``source`` spells it
+    (``water.toml: side_walls: …``), or without one as a flag (``side-walls: …``).
     """
     kwargs: dict[str, Any] = {}
     tolerances: dict[str, float] = {}
@@ -237,12 +238,14 @@ def parse_values(values: Mapping[str, Any]) -> dict[str, Any]:
         if value is None:
             continue
         key = raw_key.replace("-", "_")
+        where = f"{source}: " if source is not None else ""
         if key not in KEYS:
-            raise SetupError(f"unknown setup key {raw_key!r} (known: {', '.join(KEYS)})")
+            raise SetupError(f"{where}unknown setup key {raw_key!r} (known: {', '.join(KEYS)})")
         try:
             kwargs[key] = _parse_value(key, value, tolerances)
         except (SetupError, UnitError) as exc:
-            raise type(exc)(f"{raw_key.replace('_', '-')}: {exc}") from None
+            name = raw_key if source is not None else raw_key.replace("_", "-")
+            raise type(exc)(f"{where}{name}: {exc}") from None
     if "tube" in kwargs:
         kwargs["tubes"] = kwargs.pop("tube")
     if tolerances:
@@ -334,8 +337,15 @@ def read_sidecar(recording: str | Path) -> dict[str, Any]:
         raise SetupError(f"{path}: cannot read the sidecar ({exc.strerror or exc})") from None
 
 
+def setup_values(recording: str | Path, flags: Mapping[str, Any]) -> dict[str, Any]:
+    """The raw setup values of ``recording``: its sidecar's overridden by ``flags``. A sidecar
+    value that does not parse, and that no flag replaces, is an error naming the sidecar."""
+    sidecar = {k.replace("-", "_"): v for k, v in read_sidecar(recording).items()}
+    given = {k.replace("-", "_"): v for k, v in flags.items() if v is not None and v != []}
+    parse_values({k: v for k, v in sidecar.items() if k not in given}, sidecar_path(recording))
+    return {**sidecar, **given}
+
+
 def resolve_setup(recording: str | Path, flags: Mapping[str, Any]) -> Setup:
     """Setup of ``recording``: its sidecar's values overridden by ``flags``."""
-    merged = {k.replace("-", "_"): v for k, v in read_sidecar(recording).items()}
-    merged.update({k.replace("-", "_"): v for k, v in flags.items() if v is not None and v != []})
-    return build_setup(merged)
+    return build_setup(setup_values(recording, flags))

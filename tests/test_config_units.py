@@ -123,7 +123,7 @@ def test_sidecar_values_of_the_wrong_type(tmp_path, toml, words):
 def test_side_walls_other_than_true_or_false_is_refused(tmp_path, toml):
     video = tmp_path / "rec.avi"
     sidecar_path(video).write_text("height = '300um'\n" + toml + "\n")
-    with pytest.raises(SetupError, match="side-walls: .* must be true or false"):
+    with pytest.raises(SetupError, match=r"rec\.toml: side_walls: .* must be true or false"):
         resolve_setup(video, {})
     with pytest.raises(SetupError, match="side_walls must be true or false"):
         Setup(height=300e-6, side_walls=0)
@@ -138,3 +138,13 @@ def test_side_walls_as_a_manifest_cell_is_read(text, flag):
 def test_the_walls_a_recording_shows_are_the_width_apart_or_a_slices_height():
     assert Setup(height=300e-6, width=1e-3).wall_distance == 1e-3
     assert Setup(height=300e-6, width=1e-3, side_walls=False).wall_distance == 300e-6
+
+
+def test_an_error_names_the_sidecar_it_comes_from_and_a_flag_replaces_a_bad_sidecar_value(tmp_path):
+    video = tmp_path / "rec.avi"
+    sidecar_path(video).write_text("height = '300'\nwidth = '1mm'\n")
+    with pytest.raises(UnitError, match=r"rec\.toml: height: length '300' has no unit"):
+        resolve_setup(video, {})
+    with pytest.raises(UnitError, match=r"^width: "):  # a flag's error names the flag, not the file
+        resolve_setup(video, {"height": "300um", "width": "1"})
+    assert resolve_setup(video, {"height": "300um"}).height == pytest.approx(300e-6)
