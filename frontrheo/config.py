@@ -234,11 +234,11 @@ def parse_values(values: Mapping[str, Any], source: Path | None = None) -> dict[
     """
     kwargs: dict[str, Any] = {}
     tolerances: dict[str, float] = {}
+    where = f"{source}: " if source is not None else ""
     for raw_key, value in values.items():
         if value is None:
             continue
         key = raw_key.replace("-", "_")
-        where = f"{source}: " if source is not None else ""
         if key not in KEYS:
             raise SetupError(f"{where}unknown setup key {raw_key!r} (known: {', '.join(KEYS)})")
         try:
