@@ -19,7 +19,7 @@ rounds over every h in turn), ns per particle per step, and,
 because the acoustic step Δt = C h/c0 shrinks with h, per simulated time relative to 1.8 ds. A
 run that fails (a particle thrown off, a blow-up) is recorded as failed with its reason. The
 costs are timed first, before the accuracy runs, on one otherwise idle machine. Slow: about
-25 min on two cores.
+35 min on two cores (32 min of accuracy runs, 2026-12-17).
 """
 import argparse
 import json
