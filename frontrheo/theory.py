@@ -252,11 +252,6 @@ def washburn_channel(t, surface_tension: float, contact_angle: float, channel: C
     return front_position(t, drive, eta, 1.0, channel)
 
 
-def washburn_tube(t, surface_tension: float, contact_angle: float, radius: float, eta: float):
-    """Capillary filling of a tube: x² = γ r cos θ t / (2 η) [m] (thesis Eq. 2.53)."""
-    return np.sqrt(surface_tension * radius * np.cos(contact_angle) * np.asarray(t, float) / (2.0 * eta))
-
-
 def _check_drive(drive: float) -> None:
     if not drive > 0:
         raise SetupError(
