@@ -4,7 +4,8 @@ The channel runs along the image's x axis (rows are across the width w): the cal
 turns the image so (:mod:`frontrheo.view`). In a top view its two side walls are the
 strongest horizontal features of the background image: dark or bright lines, or steps.
 The row profile's gradient, smoothed so that both flanks of a thin wall line merge into
-one peak, has its two strongest peaks at the walls; each is located to sub-pixel
+one peak and taken along the walls' slope (a tilted wall smears over many rows of the plain
+profile), has its two strongest peaks at the walls; each is located to sub-pixel
 precision by fitting a step-plus-line model, then followed across the image in blocks of
 columns. A line is fitted through the blocks where the wall is present (an inlet port or
 a reservoir in view has no walls): it gives the channel's tilt, which the caller turns
@@ -55,9 +56,7 @@ def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float =
     Without two clear walls the whole frame is the band and ``found`` is False.
     """
     h, w = image.shape
-    profile = image.astype(np.float64).mean(axis=1)
-    grad = np.abs(np.gradient(gaussian_filter1d(profile, 1.0)))
-    edge = gaussian_filter1d(grad, 2.0)
+    edge = _wall_signal(image)
     noise = np.median(edge) + 1e-9
     sep = max(min_frac * h, 12)
     mid = 0.5 * (w - 1)
@@ -91,6 +90,40 @@ def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float =
                        min(top.stop, bot.stop))
 
 
+#: the slopes (rows per column) at which :func:`_wall_signal` looks for the walls: tilts of up
+#: to 8° either way, in steps that smear a wall by at most 0.13 px per 30 columns
+SLOPES = np.tan(np.radians(np.arange(-8.0, 8.01, 0.25)))
+
+
+def _wall_signal(image: np.ndarray, block: int = 40) -> np.ndarray:
+    """Per row of the image's middle column, the edge signal of lines along the walls: the
+    row profile's gradient, smoothed so that both flanks of a thin wall line merge into one
+    peak, of the image averaged along the slope (:data:`SLOPES`) at which the signal is
+    strongest. A wall tilted by θ smears over w tan θ rows of the plain row profile (70 rows
+    at 5° across 800 px), far beyond its own width: averaged along its own slope it stays
+    sharp. Straight rows (the plain profile) win unless a slope is stronger."""
+    h, w = image.shape
+    rows = np.arange(h, dtype=np.float64)
+
+    def signal(profile):
+        return gaussian_filter1d(np.abs(np.gradient(gaussian_filter1d(profile, 1.0))), 2.0)
+
+    best = signal(image.astype(np.float64).mean(axis=1))
+    starts = np.arange(0, max(w - block, 0) + 1, block)
+    if len(starts) < 3:
+        return best
+    offsets = starts + 0.5 * (min(block, w) - 1) - 0.5 * (w - 1)
+    blocks = [image[:, s:s + block].astype(np.float64).mean(axis=1) for s in starts]
+    for slope in SLOPES:
+        if slope == 0.0:
+            continue
+        profile = np.mean([np.interp(rows + slope * o, rows, p) for o, p in zip(offsets, blocks)], axis=0)
+        candidate = signal(profile)
+        if candidate.max() > best.max():
+            best = candidate
+    return best
+
+
 @dataclass(frozen=True)
 class _Wall:
     """A wall's line row = a + b·column, and the first and last column where it is present."""
@@ -111,11 +144,11 @@ def _follow_wall(image: np.ndarray, start_row: int, block: int = 40) -> _Wall:
     profiles = [image[:, s:s + block].astype(np.float64).mean(axis=1) for s in starts]
     mid = len(starts) // 2
     rows, contrast = np.empty(len(starts)), np.empty(len(starts))
-    rows[mid], contrast[mid] = _refine_wall(profiles[mid], start_row, reach=25)
+    rows[mid], contrast[mid], _ = refine_wall(profiles[mid], start_row, reach=25)
     for order in (range(mid + 1, len(starts)), range(mid - 1, -1, -1)):
         prev = mid
         for k in order:
-            rows[k], contrast[k] = _refine_wall(profiles[k], int(round(rows[prev])))
+            rows[k], contrast[k], _ = refine_wall(profiles[k], int(round(rows[prev])))
             if contrast[k] >= contrast[mid] / 3:  # where the wall is gone, keep looking near its last row
                 prev = k
     present = contrast >= np.median(contrast) / 3
@@ -126,8 +159,9 @@ def _follow_wall(image: np.ndarray, start_row: int, block: int = 40) -> _Wall:
     return _Wall(float(a), float(b), float(centres[inside[0]]), float(centres[inside[-1]]))
 
 
-def _refine_wall(profile: np.ndarray, i: int, reach: int = 10) -> tuple[float, float]:
-    """Sub-pixel wall row near ``i`` and the wall's contrast there (grey levels).
+def refine_wall(profile: np.ndarray, i: int, reach: int = 10) -> tuple[float, float, float]:
+    """Sub-pixel wall row near ``i``, the wall's contrast there (grey levels), and the
+    width s₂ [px] of its line where the wall shows as a line more than as a step (0 else).
 
     Fits a step with a line on it, a + b Φ((y − c)/s) + d exp(−(y − c)²/(2 s₂²)), sharing
     the centre c: a pure step (d = 0), a pure dark or bright line (b = 0) and a wall line
@@ -148,9 +182,10 @@ def _refine_wall(profile: np.ndarray, i: int, reach: int = 10) -> tuple[float, f
             warnings.simplefilter("ignore", OptimizeWarning)
             p, _ = curve_fit(model, y, seg, p0=p0, maxfev=4000)
     except RuntimeError:
-        return float(i), 0.0
+        return float(i), 0.0, 0.0
     c = float(p[2])
-    width = abs(p[3]) if abs(p[1]) >= abs(p[4]) else abs(p[5])  # of the step, or of the line
+    line = abs(p[1]) < abs(p[4])
+    width = abs(p[5]) if line else abs(p[3])  # of the line, or of the step
     if not (lo <= c <= hi and 0.2 < width < reach):
-        return float(i), 0.0
-    return c, float(abs(p[1]) + abs(p[4]))
+        return float(i), 0.0, 0.0
+    return c, float(abs(p[1]) + abs(p[4])), width if line else 0.0

@@ -40,7 +40,7 @@ def test_scale_from_channel_walls(water_avi):
     assert band.width_px / (SMALL.px_per_m * 1e-3) == pytest.approx(1.0, abs=0.006)
 
 
-@pytest.mark.parametrize("angle", [0.0, 1.0, -2.0])
+@pytest.mark.parametrize("angle", [0.0, 1.0, -2.0, 5.0, -5.0])
 def test_channel_tilt_is_measured_and_does_not_inflate_the_width(angle):
     import cv2
     frame = next(render_frames([2e-3], SMALL.with_(width_px=640, height_px=200)))
