@@ -16,7 +16,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 from .analysis_result import Analysis, Rheology
-from .calibration import ChannelBand, find_channel
+from .calibration import ChannelBand, find_channel, refine_wall
 from .inertia import ENTRANCE_RELATIVE_U
 from .inertia_check import density_of
 
@@ -55,13 +55,20 @@ def wall_width_uncertainty(background: np.ndarray, band: ChannelBand, block: int
     """Standard uncertainties [px] of the channel's width read off its walls: (statistical,
     edge definition), to be added in quadrature.
 
-    Two parts in quadrature: the scatter of the width measured in blocks of ``block``
-    columns along the walls (its standard error), and, for each wall, where the channel's
-    edge lies within the wall's image: the wall fit's position (a line sharing its centre
-    with a step, :func:`frontrheo.calibration.find_channel`) against the centroid of the
-    wall's edge signal (the row profile's gradient within 10 px), their difference taken as
-    one standard uncertainty (a type-B judgement: two fair definitions of the edge). The first
-    is a recording's own; the second is the same for every recording through the same optics.
+    The first is the scatter of the width measured in blocks of ``block`` columns along the
+    walls (its standard error): a recording's own. The second, the same for every recording
+    through the same optics, is where the channel's edge lies within each wall's image (type B
+    judgements), two parts in quadrature:
+
+    * the wall fit's position (a line sharing its centre with a step,
+      :func:`frontrheo.calibration.refine_wall`) against the centroid of the wall's edge signal
+      (the row profile's gradient within 10 px), their difference taken as one standard
+      uncertainty per wall (two fair definitions of the edge), the walls independent;
+    * where a wall shows as a line, the channel's edge may lie anywhere across it (at its
+      centre, where the width is read, or at its inner flank, as for a wall drawn in the wall's
+      material): a rectangular distribution over the line's image, whose standard deviation is
+      the fitted line's width s₂ (a box of width W gives W/√12), the same on both walls (one
+      optics, one convention), so the two add.
     """
     lo, hi = int(max(band.start, 0)), int(min(band.stop, background.shape[1] - 1)) + 1
     widths = []
@@ -72,14 +79,15 @@ def wall_width_uncertainty(background: np.ndarray, band: ChannelBand, block: int
     stat = float(np.std(widths, ddof=1) / np.sqrt(len(widths))) if len(widths) > 1 else 0.0
     profile = background[:, lo:hi].astype(np.float64).mean(axis=1)
     grad = np.abs(np.gradient(gaussian_filter1d(profile, 0.5)))
-    edge2 = 0.0
+    edge2 = lines = 0.0
     for wall in (band.top, band.bottom):
         rows = np.arange(max(int(round(wall)) - 10, 0), min(int(round(wall)) + 11, len(grad)))
         signal = np.clip(grad[rows] - np.median(grad), 0.0, None)
         centroid = float(np.sum(signal * rows) / np.sum(signal)) if signal.sum() > 0 else wall
         edge2 += (centroid - wall) ** 2
+        lines += refine_wall(profile, int(round(wall)))[2]
     cos = float(np.cos(np.radians(band.tilt_deg)))
-    return stat * cos, float(np.sqrt(edge2)) * cos
+    return stat * cos, float(np.hypot(np.sqrt(edge2), lines)) * cos
 
 
 def inputs_of(rh: Rheology, video: Video | None) -> dict[str, tuple[float, float | None, str]]:

@@ -106,12 +106,42 @@ def analysed(tmp_path_factory):
     return rec, analyze_video(rec.path, setup)
 
 
+def _walled_background(line_px: int, inner=(100, 220), shape=(320, 640), seed=0):
+    """A dry channel between two walls drawn in the wall's material, outside the channel (the
+    channel's edge at the lines' inner flanks), or, for ``line_px`` 0, plain steps."""
+    rng = np.random.default_rng(seed)
+    img = np.full(shape, 150.0)
+    y0, y1 = inner
+    img[y0:y1] = 110.0
+    if line_px:
+        img[y0 - line_px:y0] = img[y1:y1 + line_px] = 230.0
+    import cv2
+    return np.clip(cv2.GaussianBlur(img, (0, 0), 0.8) + rng.normal(0, 2, shape), 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("line_px", [0, 2, 4, 8])
+def test_the_walls_width_uncertainty_covers_where_the_edge_lies_in_a_wall_line(line_px):
+    from frontrheo.calibration import find_channel
+    from frontrheo.uncertainty_inputs import wall_width_uncertainty
+
+    bg = _walled_background(line_px)
+    band = find_channel(bg)
+    stat, edge = wall_width_uncertainty(bg, band)
+    u = math.hypot(stat, edge)
+    assert abs(band.width_px - 120.0) <= 2 * u  # the 95 % interval holds the inner flanks' distance
+    if line_px == 0:
+        assert u < 0.5  # a step leaves no doubt where the edge is
+    else:
+        assert u >= 0.5 * line_px  # the line's width is in it
+
+
 @pytest.mark.slow
 def test_the_scale_read_off_the_walls_carries_its_uncertainty(analysed):
     rec, a = analysed
     video = video_of(a)
     true_px = rec.look.channel_width * rec.look.px_per_m
-    assert video.scale_source == "channel walls" and 0 < video.wall_width_u < 1.5
+    line = 0.5 * rec.look.wall_px  # each wall a line of this σ, centred on the wall
+    assert video.scale_source == "channel walls" and 2 * line <= video.wall_width_u < 3 * line
     assert abs(video.wall_width_px - true_px) <= 2 * video.wall_width_u
     b = budget_of(a)
     term = next(t for t in b.terms if t.key == "wall_width_px")
