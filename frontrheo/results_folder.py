@@ -66,7 +66,10 @@ def check_target(out: Path, kind: str, inputs: Iterable[Path] = (), extra_ok: It
     if target == cwd or target in cwd.parents:
         raise SetupError(f"-o {label}: that is the working folder (or above it); choose a new folder, "
                          f"e.g. -o results/{kind}")
-    if target.is_symlink() or (target.exists() and not target.is_dir()):
+    if target.is_symlink():
+        raise SetupError(f"-o {label}: that is a symbolic link (to {os.readlink(target)}); name the folder "
+                         "itself, or another output folder")
+    if target.exists() and not target.is_dir():
         raise SetupError(f"-o {label}: a file of that name exists; choose another output folder")
     folder = next(p for p in target.parents if p.exists())  # where the temporary folder goes
     if not (folder.is_dir() and os.access(folder, os.W_OK | os.X_OK)):

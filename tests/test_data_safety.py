@@ -55,6 +55,15 @@ def test_output_on_a_users_folder_or_file_is_refused(rec, tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "paper.pdf"]  # no hidden leftovers
 
 
+def test_output_on_a_symbolic_link_is_refused_as_such(rec, tmp_path, capsys):
+    target = tmp_path / "empty"
+    target.mkdir()
+    link = tmp_path / "link"
+    link.symlink_to(target)
+    _refused(capsys, ["analyze", str(rec / "good.avi"), "-o", str(link), "--quiet"], "symbolic link")
+    assert link.is_symlink() and not any(target.iterdir())
+
+
 def test_output_on_the_working_folder_is_refused(rec, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "data.csv").write_text("1,2\n")
