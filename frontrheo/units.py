@@ -143,7 +143,8 @@ def _parse_one(text: str, kind: str, raw: str, difference: bool = False) -> floa
                         "a comma is read neither as a decimal mark nor as a digit group")
     m = _QUANTITY.fullmatch(text)
     if m is None:
-        raise UnitError(f"cannot parse {kind} {raw!r}: expected a number and a unit (e.g. {_example(kind)})")
+        wanted = "a number, with a unit or not" if kind == "frame_rate" else "a number and a unit"
+        raise UnitError(f"cannot parse {kind} {raw!r}: expected {wanted} (e.g. {_example(kind)})")
     number = float(m["number"])
     unit_text = (m["unit"] or "").replace("µ", "u").replace("μ", "u").replace("·", "*").replace("^", "**")
     if unit_text.startswith("/"):  # "25/s": a rate
@@ -184,6 +185,6 @@ def _example(kind: str) -> str:
     return {
         "length": "'300um'", "pressure": "'400Pa'", "surface_tension": "'72mN/m'",
         "viscosity": "'1mPa*s'", "time": "'2ms'", "angle": "'30deg'",
-        "scale": "'120px/mm'", "frame_rate": "'500fps'", "density": "'1000kg/m^3'", "rate": "'25/s'",
+        "scale": "'120px/mm'", "frame_rate": "500 or '500fps'", "density": "'1000kg/m^3'", "rate": "'25/s'",
         "velocity": "'2mm/s'", "temperature": "'22C'", "temperature_coefficient": "'-2.4%/K'",
     }[kind]
