@@ -24,8 +24,9 @@ images, ``<folder>.toml`` beside the folder) with the same keys as the command l
     front_model = "auto"          # or "quasi-steady": inertia and entrance left out (docs/physics.md)
 
 Geometry, drive, scale, inlet offset, temperature and density may carry a tolerance, one
-standard uncertainty: ``height = "150um±2um"``, ``pressure = "500Pa±1%"``. Command-line flags win over the
-sidecar. Units are parsed here, once; :class:`Setup` holds SI floats, and every value is
+standard uncertainty: ``height = "150um±2um"``, ``pressure = "500Pa±1%"``; the value's 95 %
+interval, value ± 2u, must itself lie within the quantity's range (:func:`check_tolerance`).
+Command-line flags win over the sidecar. Units are parsed here, once; :class:`Setup` holds SI floats, and every value is
 checked against a physical range (:data:`RANGES`).
 """
 from __future__ import annotations
@@ -36,8 +37,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from . import water
 from .errors import SetupError, UnitError
 from .theory import Channel, Tube, capillary_pressure
+from .uncertainty_table import COVERAGE_FACTOR
 from .units import parse_measurement, parse_quantity
 
 if sys.version_info >= (3, 11):
@@ -85,6 +88,22 @@ def check_range(name: str, value: float) -> None:
         label = name.replace("_", " ")
         raise SetupError(f"{label} {value * k:.6g} {unit} is outside the range frontrheo accepts "
                          f"({lo * k:g}–{hi * k:g} {unit})")
+
+
+def check_tolerance(name: str, text: str, value: float, u: float, bounds: tuple[float, float] | None = None,
+                    why: str = "the range frontrheo accepts") -> None:
+    """Refuse a tolerance ``u`` of quantity ``name`` (as ``text`` gives it) whose 95 % interval,
+    value ± 2u, leaves ``bounds`` (SI; default its physical range, :data:`RANGES`): the
+    uncertainty budget evaluates the model at value ± u and its Monte Carlo check draws
+    beyond, so the interval must hold values the model accepts (a positive height, an angle
+    within 0–180°)."""
+    lo, hi, unit, k = RANGES[name]
+    lo, hi = bounds if bounds is not None else (lo, hi)
+    a, b = value - COVERAGE_FACTOR * u, value + COVERAGE_FACTOR * u
+    if not (lo <= a and b <= hi):
+        raise SetupError(f"{text.strip()}: the tolerance is too large: value ± 2u (the 95 % interval) = "
+                         f"{a * k:.4g} to {b * k:.4g} {unit} leaves {why} ({lo * k:g}–{hi * k:g} {unit}), "
+                         "where the uncertainty budget evaluates the model")
 
 
 @dataclass(frozen=True)
@@ -165,6 +184,11 @@ class Setup:
         for tube in self.tubes:
             check_range("tube_length", tube.length)
             check_range("tube_radius", tube.radius)
+        u_t = self.tolerances.get("temperature")
+        if u_t is not None and self.viscosity_tc is None:
+            check_tolerance("temperature", f"temperature {self.temperature - 273.15:g} °C ± {u_t:g} K",
+                            self.temperature, u_t, water.VISCOSITY_RANGE,
+                            "the range of water's η(T), used as no viscosity_tc is given")
         return self
 
     @property
@@ -261,6 +285,9 @@ def _parse_value(key: str, value: Any, tolerances: dict[str, float]) -> Any:
             raise SetupError(f"{value!r} must be LENGTH:RADIUS text or a list of them, e.g. [\"5cm:125um\"]")
         for i, text in enumerate([value] if isinstance(value, str) else value):
             tube, tol = parse_tube(text)
+            parts = dict(zip(("length", "radius"), text.split(":")))
+            for name, u in tol.items():
+                check_tolerance(f"tube_{name}", f"{name} {parts[name].strip()}", getattr(tube, name), u)
             tubes.append(tube)
             tolerances.update({f"tube{i}_{name}": u for name, u in tol.items()})
         return tuple(tubes)
@@ -280,6 +307,7 @@ def _parse_value(key: str, value: Any, tolerances: dict[str, float]) -> Any:
     if key in WITH_TOLERANCE:
         m = parse_measurement(value, kind)
         if m.u is not None:
+            check_tolerance(key, str(value), m.value, m.u)
             tolerances[key] = m.u
         return m.value
     return parse_quantity(value, kind)

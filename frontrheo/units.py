@@ -124,6 +124,9 @@ def parse_measurement(text: str | float | int, kind: str) -> Measurement:
     if m["unit"] == "%":
         if kind == "temperature":
             raise UnitError(f"temperature {raw!r}: give its tolerance in K (e.g. ±0.5K), not in %")
+        if value == 0 and float(m["number"]) != 0:
+            raise UnitError(f"{kind} {raw!r}: a tolerance in % of a zero value is zero; give it in a unit "
+                            f"(e.g. {main.strip()}±{_example(kind).strip(chr(39))})")
         u = abs(value) * float(m["number"]) / 100.0
     else:
         u = _parse_one(tol, kind, raw, difference=True)

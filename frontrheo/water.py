@@ -19,6 +19,9 @@ import numpy as np
 #: the temperature assumed where none is given [K] (20 °C)
 DEFAULT_TEMPERATURE = 293.15
 
+#: the temperatures [K] the viscosity law is stated for (0–100 °C)
+VISCOSITY_RANGE = (273.15, 373.15)
+
 _A, _B, _C = 2.939e-5, 507.88, 149.3  # Vogel: Pa·s, K, K
 _TANAKA = (-3.983035, 301.797, 522528.9, 69.34881, 999.974950)  # °C, °C, °C², °C, kg/m³
 

@@ -148,3 +148,39 @@ def test_an_error_names_the_sidecar_it_comes_from_and_a_flag_replaces_a_bad_side
     with pytest.raises(UnitError, match=r"^width: "):  # a flag's error names the flag, not the file
         resolve_setup(video, {"height": "300um", "width": "1"})
     assert resolve_setup(video, {"height": "300um"}).height == pytest.approx(300e-6)
+
+
+@pytest.mark.parametrize("values, words", [
+    ({"scale": "120px/mm±200px/mm"}, r"scale: 120px/mm±200px/mm: the tolerance is too large"),
+    ({"fps": "500±600"}, r"fps: 500±600: .*-700 to 1700 fps"),
+    ({"density": "1000kg/m^3±2000kg/m^3"}, "density: 1000kg/m"),
+    ({"temperature": "22C±300K"}, "temperature: 22C±300K"),
+    ({"surface_tension": "72.8mN/m±100mN/m", "contact_angle": "75deg"}, "surface_tension: 72.8mN/m±100mN/m"),
+    ({"pressure": "500Pa±600Pa"}, "pressure: 500Pa±600Pa"), ({"pressure": "500Pa±50.1%"}, "pressure: 500Pa±50.1%"),
+    ({"height": "150um±200um"}, "height: 150um±200um"), ({"width": "1mm±2mm"}, "width: 1mm±2mm"),
+    ({"contact_angle": "75deg±40deg", "surface_tension": "72.8mN/m"}, r"contact_angle: 75deg±40deg: .* 155 deg"),
+    ({"tube": "1cm±2cm:125um"}, "tube: length 1cm±2cm"), ({"tube": ["1cm:125um", "2cm:100um±60um"]}, "tube: radius 100um±60um"),
+    ({"inlet_offset": "0mm±10%"}, r"inlet_offset: .*% of a zero value is zero; give it in a unit")])
+def test_a_tolerance_whose_95_percent_interval_leaves_the_valid_range_is_refused_at_parse_time(tmp_path, values, words):
+    """The budget evaluates the model at value ± u: value ± 2u must be a valid input, from a flag or a sidecar."""
+    flags = {k.replace("_", "-"): v for k, v in values.items()}
+    with pytest.raises((SetupError, UnitError), match=words.replace("_", "-")):
+        build_setup({"height": "150um", **flags})
+    video = tmp_path / "rec.avi"
+    sidecar_path(video).write_text("".join(f"{k} = {v!r}\n" for k, v in {"height": "150um", **values}.items()))
+    with pytest.raises((SetupError, UnitError), match=r"rec\.toml: " + words):
+        resolve_setup(video, {})
+
+
+def test_a_tolerance_within_the_valid_range_is_kept():
+    s = build_setup({"height": "150um±74um", "pressure": "500Pa±50%", "contact_angle": "75deg±37deg",
+                     "surface_tension": "72.8mN/m", "temperature": "95C±5K", "viscosity_tc": "-2%/K±1%/K",
+                     "inlet_offset": "0mm±0.1mm"})
+    assert s.tolerances == pytest.approx({"height": 74e-6, "pressure": 250.0, "contact_angle": math.radians(37),
+                                          "temperature": 5.0, "viscosity_tc": 0.01, "inlet_offset": 1e-4})
+
+
+def test_a_temperature_tolerance_must_stay_within_waters_viscosity_law_where_it_is_used():
+    with pytest.raises(SetupError, match=r"temperature 95 °C ± 5 K: .*range of water's η\(T\)"):
+        build_setup({"height": "150um", "temperature": "95C±5K"})
+    assert build_setup({"height": "150um", "temperature": "95C±2K"}).tolerances == {"temperature": 2.0}
