@@ -97,6 +97,8 @@ def pressure_series(table: pd.DataFrame, jobs: list[Job], out: str | Path) -> di
             series[group] = {"recordings": names, "fit": fit.summary()}
         except FrontrheoError as exc:
             series[group] = {"recordings": names, "error": str(exc)}
+        except Exception as exc:  # a crash in one group must not stop the others
+            series[group] = {"recordings": names, "error": f"unexpected {type(exc).__name__}: {exc}"}
     return series
 
 

@@ -227,3 +227,34 @@ def test_a_manifest_group_across_pressures_is_fitted_as_a_pressure_series(record
     assert fit["failed"] is None and fit["pressures_Pa"] == [300.0, 300.0, 500.0, 500.0]
     assert fit["eta_Pa_s"] == pytest.approx(ETA_TRUE, rel=0.01)
     assert abs(fit["p_c_Pa"]) < 3 * fit["p_c_u_Pa"] + 5.0 and fit["p_c_u_Pa"] > 0
+
+
+def test_a_crash_in_one_pressure_series_is_recorded_and_the_others_fitted(tmp_path, monkeypatch):
+    """A group whose fit raises anything (here the front ODE's OverflowError) is reported as not fitted."""
+    import frontrheo.group_fit as group_fit
+    from frontrheo.batch import Job
+    from frontrheo.batch_groups import pressure_series
+
+    rows, jobs = [], []
+    for group in ("bad", "good"):
+        for p in (300, 500):
+            name = f"{group}{p}"
+            folder = tmp_path / name
+            folder.mkdir()
+            pd.DataFrame({"frame": [0, 1, 2], "t_s": [0.0, 0.01, 0.02], "x_mm": [1.0, 1.5, 2.0],
+                          "x_err_mm": [0.001] * 3}).to_csv(folder / "front.csv", index=False)
+            (folder / "summary.json").write_text(json.dumps({"inputs": {"inlet_offset_mm": 0.5}, "inlet": {}}))
+            rows.append({"recording": name, "group": group, "status": "ok", "result": name, "fluid": "newtonian"})
+            jobs.append(Job(tmp_path / f"{name}.avi", name, group, build_setup({"height": "150um", "pressure": f"{p}Pa"})))
+
+    def fit(recordings, *args, **kwargs):  # the first group's fit crashes
+        if not fit.calls:
+            fit.calls.append(1)
+            raise OverflowError(34, "Numerical result out of range")
+        return type("Fit", (), {"summary": lambda self: {"failed": None}})()
+    fit.calls = []
+    monkeypatch.setattr(group_fit, "fit_pressure_series", fit)
+    series = pressure_series(pd.DataFrame(rows), jobs, tmp_path)
+    assert series["bad"] == {"recordings": ["bad300", "bad500"],
+                             "error": "unexpected OverflowError: (34, 'Numerical result out of range')"}
+    assert series["good"]["fit"] == {"failed": None}
