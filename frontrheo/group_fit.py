@@ -109,7 +109,29 @@ def fit_pressure_series(recordings: Sequence[tuple[FrontTrace, Setup]], fluid: s
         return result
     origins = [s.inlet_offset for s in setups] if origins is None else list(origins)
     each = [0.0] * len(recordings) if scale_u_each is None else list(scale_u_each)
-    return replace(result, systematic=_systematic(recordings, fluid, capillary, result, scale_u, each, origins))
+    result = replace(result, systematic=_systematic(recordings, fluid, capillary, result, scale_u, each, origins))
+    combined = {k: result.uncertainty(k) for k in result.params}
+    return replace(result, failed=undetermined(result.params, combined, result.pressures, "combined uncertainty"))
+
+
+def undetermined(values: dict[str, float], errors: dict[str, float], pressures: Sequence[float],
+                 what: str = "standard error") -> str | None:
+    """Why the shared parameters are not determined by the series, or None: η (K) whose
+    ``what`` (``errors``) is as large as itself, n's larger than n, or p_c's larger than the
+    smallest drive ΔP_i + p_c (a recording's drive then not known to within itself)."""
+    reasons = []
+    for key, label in (("eta", "η"), ("K", "K"), ("n", "n")):
+        if key in values and not errors.get(key, 0.0) < abs(values[key]):
+            unit = {"eta": " Pa·s", "K": " Pa·sⁿ"}.get(key, "")
+            reasons.append(f"{label} = {values[key]:.4g} ± {errors.get(key, np.nan):.2g}{unit}")
+    drive = min(abs(p + values["p_c"]) for p in pressures)
+    if not errors.get("p_c", 0.0) < drive:
+        reasons.append(f"p_c = {values['p_c']:.4g} ± {errors['p_c']:.2g} Pa, beyond the smallest drive "
+                       f"ΔP + p_c = {drive:.4g} Pa")
+    if not reasons:
+        return None
+    return (f"not determined ({what}s): {'; '.join(reasons)}: the traces do not tell the shared parameters apart "
+            "at the pressures given (check each recording's pressure)")
 
 
 def _check_series(setups: Sequence[Setup], capillary: str) -> None:
@@ -193,8 +215,9 @@ def _fit(recordings, fluid: str, capillary: str, guess: GroupFit | None = None) 
     notes = [f"wall shear rates {lo:.4g}–{hi:.4g} 1/s (×{hi / lo:.2f}) over {len(recordings)} recordings"]
     if capillary == "given":
         notes.append(f"p_c = {values['p_c']:.4g} Pa from the setups' γ and θ, not fitted")
+    failed = failure_reason(out, labels) or undetermined(values, errors, pressures)
     return GroupFit(fluid, tuple(float(p) for p in pressures), values, errors, {}, r2, r2_each, (lo, hi), starts,
-                    curves, failure_reason(out, labels), tuple(notes))
+                    curves, failed, tuple(notes))
 
 
 def _first_guess(series: _Series, capillary: str) -> tuple[float, float, list[float]]:

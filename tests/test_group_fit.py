@@ -1,11 +1,13 @@
 """Fits across pressures (docs/physics.md "Across pressures"): one fluid and channel at
 several pressures share η (or K, n) and p_c."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from frontrheo.config import Setup
 from frontrheo.errors import SetupError
-from frontrheo.group_fit import fit_pressure_series
+from frontrheo.group_fit import fit_pressure_series, undetermined
 from frontrheo.kinematics import FrontTrace
 from frontrheo.theory import Tube, front_position
 from recordings import moving_front
@@ -72,3 +74,19 @@ def test_a_common_scale_error_moves_eta_and_each_recordings_own_moves_p_c():
     # p_c rests on the drives' differences: a common stretch of 0.5 % moves it less than 0.02 % of each's own
     assert common.systematic["p_c"] < 0.5 * own.systematic["p_c"] and own.systematic["p_c"] > own.stderr["p_c"]
     assert own.systematic["eta"] < 0.2 * common.systematic["eta"]
+
+
+def test_a_series_whose_traces_do_not_determine_eta_and_p_c_is_reported_failed():
+    """One trace labelled 300 and 500 Pa: no η and p_c make the same front at both drives."""
+    (trace, setup), = _series(1e-3, 1.0, 0.0, pressures=(300.0,), front_model="quasi-steady")
+    g = fit_pressure_series([(trace, setup), (trace, replace(setup, pressure=500.0))])
+    assert g.failed is not None and "not determined" in g.failed and "p_c" in g.failed
+    assert g.summary()["failed"] == g.failed
+
+
+def test_undetermined_names_what_the_series_leaves_open():
+    values = {"eta": 1e-3, "p_c": 100.0}
+    assert undetermined(values, {"eta": 1e-5, "p_c": 5.0}, (300.0, 500.0)) is None
+    assert "η = 0.001 ± 0.002 Pa·s" in undetermined(values, {"eta": 2e-3, "p_c": 5.0}, (300.0, 500.0))
+    assert "smallest drive ΔP + p_c = 400 Pa" in undetermined(values, {"eta": 1e-5, "p_c": 500.0}, (300.0, 500.0))
+    assert undetermined(values, {"eta": np.nan, "p_c": 5.0}, (300.0, 500.0)) is not None  # NaN: undetermined
