@@ -92,8 +92,9 @@ def pressure_series(table: pd.DataFrame, jobs: list[Job], out: str | Path) -> di
             scales.append(_scale_uncertainty(read_summary(out / folder)))
         fluid = "newtonian" if (part["fluid"] == "newtonian").all() else "power-law"
         try:
-            fit = fit_pressure_series(recordings, fluid, scale_u=max(c for c, _, _ in scales),
-                                      scale_u_each=[e for _, e, _ in scales], origins=[o for _, _, o in scales])
+            fit = fit_pressure_series(recordings, fluid, scale_u=max(c for c, _, _, _ in scales),
+                                      scale_u_each=[e for _, e, _, _ in scales], origins=[o for _, _, o, _ in scales],
+                                      wall_scaled=[w for _, _, _, w in scales])
             series[group] = {"recordings": names, "fit": fit.summary()}
         except FrontrheoError as exc:
             series[group] = {"recordings": names, "error": str(exc)}
@@ -102,10 +103,11 @@ def pressure_series(table: pd.DataFrame, jobs: list[Job], out: str | Path) -> di
     return series
 
 
-def _scale_uncertainty(summ: dict) -> tuple[float, float, float]:
-    """(common, own) relative standard uncertainty of a recording's image scale and the
-    position [m] its x is scaled about, from its summary.json: a given scale's tolerance is
-    common to a series; one read off the walls has a part of its own, their scatter."""
+def _scale_uncertainty(summ: dict) -> tuple[float, float, float, bool]:
+    """(common, own) relative standard uncertainty of a recording's image scale, the
+    position [m] its x is scaled about and whether the scale was read off the walls, from its
+    summary.json: a given scale's tolerance is common to a series; one read off the walls has
+    a part of its own, their scatter."""
     budget = summ.get("uncertainty_budget") or {}
     terms = {t["input"]: t for t in budget.get("terms", [])}
     common = own = 0.0
@@ -116,7 +118,7 @@ def _scale_uncertainty(summ: dict) -> tuple[float, float, float]:
         own = (budget.get("wall_width_u_statistical_px") or 0.0) / t["value_SI"]
         common = float(np.sqrt(max((t["u_SI"] / t["value_SI"]) ** 2 - own**2, 0.0)))
     origin = summ["inputs"]["inlet_offset_mm"] * 1e-3 if summ.get("inlet", {}).get("px_from_edge") is None else 0.0
-    return common, own, origin
+    return common, own, origin, "wall_width_px" in terms
 
 
 def write_pressure_series(series: dict[str, dict], out: str | Path) -> None:

@@ -90,14 +90,17 @@ _KEYS = {"eta": ("eta", "_Pa_s", 1.0), "K": ("K", "_Pa_sn", 1.0), "n": ("n", "",
 
 def fit_pressure_series(recordings: Sequence[tuple[FrontTrace, Setup]], fluid: str = "newtonian",
                         capillary: str = "fit", scale_u: float = 0.0, scale_u_each: Sequence[float] | None = None,
-                        origins: Sequence[float] | None = None) -> GroupFit:
+                        origins: Sequence[float] | None = None, wall_scaled: Sequence[bool] | None = None) -> GroupFit:
     """Fit the recordings (trace, setup) of one fluid and channel at several pressures
     together (module docstring). ``capillary`` is ``"fit"`` (p_c shared and fitted; at least
     two distinct pressures) or ``"given"`` (p_c from the setups' γ and θ). ``scale_u`` is the
     relative standard uncertainty of the recordings' image scale common to all (one
     microscope), ``scale_u_each`` each recording's own (the scatter of its walls: it moves
     the drives' differences, hence p_c), about ``origins``, the position [m] each trace's x
-    is scaled from (the frame's edge; default each setup's inlet offset)."""
+    is scaled from (the frame's edge; default each setup's inlet offset). ``wall_scaled``
+    tells which recordings' scale was read off the walls (default none): their x moves with
+    the walls' distance (w, or b of a slice) when its tolerance is propagated, as in a
+    recording's own budget."""
     if fluid not in FLUIDS:
         raise SetupError(f"fluid must be one of {', '.join(FLUIDS)}, got {fluid!r}")
     if capillary not in ("fit", "given"):
@@ -109,7 +112,9 @@ def fit_pressure_series(recordings: Sequence[tuple[FrontTrace, Setup]], fluid: s
         return result
     origins = [s.inlet_offset for s in setups] if origins is None else list(origins)
     each = [0.0] * len(recordings) if scale_u_each is None else list(scale_u_each)
-    result = replace(result, systematic=_systematic(recordings, fluid, capillary, result, scale_u, each, origins))
+    walls = [False] * len(recordings) if wall_scaled is None else list(wall_scaled)
+    result = replace(result, systematic=_systematic(recordings, fluid, capillary, result, scale_u, each, origins,
+                                                    walls))
     combined = {k: result.uncertainty(k) for k in result.params}
     return replace(result, failed=undetermined(result.params, combined, result.pressures, "combined uncertainty"))
 
@@ -308,43 +313,51 @@ _SHARED = ("eta", "K", "n", "p_c", "theta", "tau_ref", "eta_ref")
 
 
 def _systematic(recordings, fluid: str, capillary: str, base: GroupFit, scale_u: float, scale_u_each: list[float],
-                origins: list[float]) -> dict[str, float]:
+                origins: list[float], wall_scaled: list[bool]) -> dict[str, float]:
     """The shared inputs' contributions in quadrature (module docstring): each moved by ±u
-    and the series fitted again from ``base``."""
+    and the series fitted again from ``base``; moving the walls' distance (w, or b of a
+    slice) also stretches the x of the recordings scaled by it (``wall_scaled``) about their
+    ``origins``, the two fully correlated as in :mod:`frontrheo.uncertainty`."""
     first = recordings[0][1]
     tol = first.tolerances
-    moves: list[tuple[float, Callable[[Setup, float], Setup]]] = []
-    for key in ("height", "width"):
-        if tol.get(key):
-            moves.append((tol[key], lambda s, d, key=key: replace(s, **{key: getattr(s, key) + d})))
+
+    def setups(change: Callable[[Setup, float], Setup]) -> Callable[[float], list]:
+        return lambda d: [(tr, change(s, d)) for tr, s in recordings]
+
+    def stretched(factors: Sequence[float]) -> list:
+        return [(FrontTrace(tr.frame, tr.t, o + (tr.x - o) * f, tr.x_err * f), s)
+                for (tr, s), o, f in zip(recordings, origins, factors)]
+
+    def dimension(key: str) -> Callable[[float], list]:
+        def move(d):
+            scaled = [walls and (key == "width") == s.side_walls for walls, (_, s) in zip(wall_scaled, recordings)]
+            moved = stretched([1 + d / getattr(s, key) if w else 1.0 for w, (_, s) in zip(scaled, recordings)])
+            return [(tr, replace(s, **{key: getattr(s, key) + d})) for tr, s in moved]
+        return move
+
+    moves: list[tuple[float, Callable[[float], list]]] = [(tol[key], dimension(key)) for key in ("height", "width")
+                                                          if tol.get(key)]
     for i, t in enumerate(first.tubes):
         for what in ("length", "radius"):
             if tol.get(f"tube{i}_{what}"):
-                moves.append((tol[f"tube{i}_{what}"], lambda s, d, i=i, what=what: replace(
+                moves.append((tol[f"tube{i}_{what}"], setups(lambda s, d, i=i, what=what: replace(
                     s, tubes=tuple(Tube(tt.length + d * (what == "length") * (j == i),
-                                        tt.radius + d * (what == "radius") * (j == i)) for j, tt in enumerate(s.tubes)))))
+                                        tt.radius + d * (what == "radius") * (j == i)) for j, tt in enumerate(s.tubes))))))
     if tol.get("pressure"):  # one gauge: the first recording's relative tolerance for all
         rel = tol["pressure"] / first.pressure
-        moves.append((rel, lambda s, d: replace(s, pressure=s.pressure * (1 + d))))
+        moves.append((rel, setups(lambda s, d: replace(s, pressure=s.pressure * (1 + d)))))
     if capillary == "given":
         for key in ("surface_tension", "contact_angle"):
             if tol.get(key):
-                moves.append((tol[key], lambda s, d, key=key: replace(s, **{key: getattr(s, key) + d})))
+                moves.append((tol[key], setups(lambda s, d, key=key: replace(s, **{key: getattr(s, key) + d}))))
     stretch = []  # x about each trace's origin stretched by a scale error: all traces, then each alone
     if scale_u:
         stretch.append([scale_u] * len(recordings))
     stretch.extend([u if j == i else 0.0 for j in range(len(recordings))] for i, u in enumerate(scale_u_each) if u)
-    moves.extend((1.0, factors) for factors in stretch)
+    moves.extend((1.0, lambda d, e=e: stretched([1 + d * x for x in e])) for e in stretch)
     total = {k: 0.0 for k in _SHARED if k in base.params}
     for u, move in moves:
-        ends = []
-        for d in (u, -u):
-            if callable(move):
-                moved = [(tr, move(s, d)) for tr, s in recordings]
-            else:
-                moved = [(FrontTrace(tr.frame, tr.t, o + (tr.x - o) * (1 + d * e), tr.x_err * (1 + d * e)), s)
-                         for (tr, s), o, e in zip(recordings, origins, move)]
-            ends.append(_fit(moved, fluid, capillary, guess=base).params)
+        ends = [_fit(move(d), fluid, capillary, guess=base).params for d in (u, -u)]
         for k in total:
             if k in ends[0] and k in ends[1]:
                 total[k] += (0.5 * (ends[0][k] - ends[1][k])) ** 2

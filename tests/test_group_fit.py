@@ -90,3 +90,21 @@ def test_undetermined_names_what_the_series_leaves_open():
     assert "η = 0.001 ± 0.002 Pa·s" in undetermined(values, {"eta": 2e-3, "p_c": 5.0}, (300.0, 500.0))
     assert "smallest drive ΔP + p_c = 400 Pa" in undetermined(values, {"eta": 1e-5, "p_c": 500.0}, (300.0, 500.0))
     assert undetermined(values, {"eta": np.nan, "p_c": 5.0}, (300.0, 500.0)) is not None  # NaN: undetermined
+
+
+def test_the_width_of_a_wall_read_scale_moves_the_series_as_it_moves_each_recordings_budget():
+    """A scale read off the walls is w apart: moving w stretches x too (the budget's d ln η/d ln w ≈ −2, not the
+    geometry's alone); the series' width term matches the single recordings' budgets."""
+    from frontrheo.analysis import analyze_trace
+    from frontrheo.uncertainty import budget
+    from frontrheo.uncertainty_inputs import Video
+
+    series = [(tr, replace(s, tolerances={"width": 1e-5}, fluid="newtonian"))
+              for tr, s in _series(1e-3, 1.0, 0.0, pressures=(300.0, 500.0), front_model="quasi-steady")]
+    video = Video(120e3, "channel walls", 500.0, "given", 0.0, wall_width_px=120.0)
+    single = [budget(analyze_trace(tr, s), video).terms for tr, s in series]
+    width = np.mean([next(t.contribution["eta"] for t in terms if t.key == "width") for terms in single]) / 1e-3
+    walls = fit_pressure_series(series, capillary="given", origins=[0.0, 0.0], wall_scaled=[True, True])
+    geometry = fit_pressure_series(series, capillary="given", origins=[0.0, 0.0])
+    assert walls.systematic["eta"] / walls.params["eta"] == pytest.approx(width, rel=0.05)
+    assert geometry.systematic["eta"] / geometry.params["eta"] < 0.6 * width  # the geometry alone: less than half
