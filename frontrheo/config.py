@@ -167,6 +167,9 @@ class Setup:
             raise SetupError(f"front_model must be one of {', '.join(FRONT_MODELS)}, got {self.front_model!r}")
         if self.direction not in DIRECTIONS:
             raise SetupError(f"direction must be one of {', '.join(DIRECTIONS)}, got {self.direction!r}")
+        if "viscosity_tc" in self.tolerances and self.temperature is None:
+            raise SetupError("viscosity_tc: its tolerance enters the uncertainty budget through the temperature's; "
+                             "give the temperature too (e.g. 22C±0.5K)")
         if (self.surface_tension is None) != (self.contact_angle is None):
             raise SetupError("capillary pressure needs both surface tension and contact angle")
         if self.drive is not None and not self.drive > 0:

@@ -16,8 +16,8 @@ of all of them. The front carries the liquid's inertia and the entrance losses
 uncertainties are the fit's standard errors and, as in :mod:`frontrheo.uncertainty`, the
 shared inputs' tolerances propagated by re-fitting with each moved by ±u: the channel, the
 tubes, the pressure gauge (its tolerance taken as one relative error common to all
-recordings, the same gauge) and the temperature. K is quoted at 1 s⁻¹ and, better
-determined, as the stress at a reference shear rate inside the measured range.
+recordings, the same gauge) and the temperature (with the tolerance of the fluid's d ln η/dT).
+K is quoted at 1 s⁻¹ and, better determined, as the stress at a reference shear rate inside the measured range.
 """
 from __future__ import annotations
 
@@ -364,7 +364,8 @@ def _systematic(recordings, fluid: str, capillary: str, base: GroupFit, scale_u:
     if first.temperature is not None and tol.get("temperature"):
         c = first.viscosity_tc if first.viscosity_tc is not None else \
             water.viscosity_temperature_coefficient(first.temperature)
+        u_c = tol.get("viscosity_tc", 0.0)  # the coefficient's own: δη = η δc δT (frontrheo.uncertainty)
         for k in ("eta", "K", "tau_ref", "eta_ref"):
             if k in total:
-                total[k] += (c * base.params[k] * tol["temperature"]) ** 2
+                total[k] += (c**2 + u_c**2) * (base.params[k] * tol["temperature"]) ** 2
     return {k: float(np.sqrt(v)) for k, v in total.items()}

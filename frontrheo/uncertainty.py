@@ -79,6 +79,8 @@ def _budget(rh: Rheology, video: Video | None) -> Budget | None:
             derivative = {q: (hi[q] - lo[q]) / (2 * step) for q in y0}
         contribution = {q: abs(d) * u for q, d in derivative.items()} if u else {}
         terms.append(Term(name, value, u, source, derivative, contribution))
+    if "temperature" in base and "viscosity_tc" in rh.setup.tolerances:
+        terms.append(_coefficient_term(rh, y0, base["temperature"][1] or 0.0))
     headline = "eta" if "eta" in y0 else "K"
     terms.sort(key=lambda t: (-(t.contribution.get(headline) or 0.0),
                               -abs(t.sensitivity(headline, y0[headline]) or 0.0)))
@@ -101,14 +103,16 @@ def monte_carlo(rh: Rheology, video: Video | None = None, samples: int = 200, se
     ref = _reference_segment(rh.segments)
     y0 = _outputs(rh.fits[key], rh.segments, ref, _gamma_ref(rh))
     rng = np.random.default_rng(seed)
-    coefficient = _temperature_derivative(rh, y0) if "temperature" in base else {}
+    c = _viscosity_tc(rh.setup) if "temperature" in base else 0.0
+    u_tc, viscous = rh.setup.tolerances.get("viscosity_tc", 0.0), _viscous(y0)
     draws = {q: [] for q in y0}
     for _ in range(samples):
         values = {k: v + rng.normal(0.0, u) for k, (v, u, _s) in base.items() if u}
         y = _evaluate(rh, video, base, {k: v for k, v in values.items() if k != "temperature"}, ref)
         dT = values.get("temperature", base.get("temperature", (0.0,))[0]) - base.get("temperature", (0.0,))[0]
+        tc = c + rng.normal(0.0, u_tc) if u_tc else c  # the fluid's d ln η/dT drawn too
         for q in y0:
-            draws[q].append(y[q] + coefficient.get(q, 0.0) * dT)
+            draws[q].append(y[q] + tc * viscous[q] * dT)
     return {q: np.asarray(v) for q, v in draws.items()}
 
 
@@ -204,8 +208,28 @@ def _statistical(fit, table, ref: float | None) -> dict[str, float]:
     return out
 
 
+def _viscosity_tc(s: Setup) -> float:
+    """The d ln η/dT [1/K] the budget uses: the fluid's, or water's at the temperature."""
+    return s.viscosity_tc if s.viscosity_tc is not None else water.viscosity_temperature_coefficient(s.temperature)
+
+
 def _temperature_derivative(rh: Rheology, y0: dict[str, float]) -> dict[str, float]:
     """∂y/∂T [per K]: η and K by the fluid's d ln η/dT (water's without one); n, τ_w, γ̇_w not."""
-    s = rh.setup
-    c = s.viscosity_tc if s.viscosity_tc is not None else water.viscosity_temperature_coefficient(s.temperature)
-    return {q: (c * y if q in ("eta", "K", "eta_ref") else 0.0) for q, y in y0.items()}
+    c = _viscosity_tc(rh.setup)
+    return {q: c * y for q, y in _viscous(y0).items()}
+
+
+def _viscous(y0: dict[str, float]) -> dict[str, float]:
+    """The outputs a viscosity factor scales (η, K, η at γ̇_ref), the others 0."""
+    return {q: (y if q in ("eta", "K", "eta_ref") else 0.0) for q, y in y0.items()}
+
+
+def _coefficient_term(rh: Rheology, y0: dict[str, float], u_t: float) -> Term:
+    """The term of the fluid's d ln η/dT, c, given with a tolerance: η is reported at the stated
+    temperature, so c enters only through the temperature's error δT, as δη = η δc δT: its
+    derivative ∂y/∂c is y u(T) (over the temperature's spread), its contribution y u(T) u(c)
+    (GUM §5.1.2, the product of two independent errors)."""
+    u = rh.setup.tolerances["viscosity_tc"]
+    derivative = {q: y * u_t for q, y in _viscous(y0).items()}
+    return Term("viscosity_tc", rh.setup.viscosity_tc, u, "given", derivative,
+                {q: abs(d) * u for q, d in derivative.items()})

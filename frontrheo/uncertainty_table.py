@@ -21,7 +21,11 @@ LABELS = {"height": ("channel height b", "µm", 1e6), "width": ("channel width w
           "contact_angle": ("contact angle θ", "°", 180 / np.pi), "fps": ("frame rate", "fps", 1.0),
           "scale": ("image scale", "px/mm", 1e-3), "wall_width_px": ("channel width in the image (walls)", "px", 1.0),
           "inlet_offset": ("inlet offset", "mm", 1e3), "density": ("density ρ", "kg/m³", 1.0),
-          "entrance": ("entrance coefficients (factor)", "", 1.0), "temperature": ("temperature T", "°C", 1.0)}
+          "entrance": ("entrance coefficients (factor)", "", 1.0), "temperature": ("temperature T", "°C", 1.0),
+          "viscosity_tc": ("fluid's d ln η/dT", "%/K", 100.0)}
+#: input key -> (the quantity its sensitivity is per, in summary.json keys; display suffix): d ln y/dT per
+#: kelvin for the temperature, d ln y/dc in K for the temperature coefficient c, d ln y/d ln q for the rest
+PER = {"temperature": ("dT_1_K", " /K"), "viscosity_tc": ("dtc_K", " K")}
 
 
 @dataclass(frozen=True)
@@ -44,11 +48,12 @@ class Term:
         return LABELS[self.key][0]
 
     def sensitivity(self, name: str, y: float) -> float | None:
-        """d ln y/d ln q (dn/d ln q for n; per K for the temperature), None where q = 0."""
+        """d ln y/d ln q (dn/d ln q for n; d ln y/dT per K for the temperature, d ln y/dc in K
+        for its coefficient c), None where q = 0."""
         d = self.derivative.get(name)
         if d is None or not np.isfinite(d):
             return None
-        if self.key == "temperature":
+        if self.key in PER:
             return d / y if name != "n" else d
         if self.value == 0:
             return None
@@ -108,8 +113,8 @@ class Budget:
             "inputs_without_tolerance": self.untoleranced, "notes": list(self.notes),
             "wall_width_u_statistical_px": self.wall_width_u_statistical,
             "terms": [{"input": t.key, "label": t.label, "value_SI": t.value, "u_SI": t.u, "source": t.source,
-                       **{f"dln{name}_dlnq" if name != "n" else "dn_dlnq": t.sensitivity(name, e.value)
-                          for name, e in self.estimates.items()},
+                       **{f"{'dn' if name == 'n' else 'dln' + name}_{PER.get(t.key, ('dlnq',))[0]}":
+                          t.sensitivity(name, e.value) for name, e in self.estimates.items()},
                        **{f"contribution_{name}{'_' + UNITS[name][0] if UNITS[name][0] else ''}": t.contribution.get(name)
                           for name in self.estimates}}
                       for t in self.terms]}
@@ -134,7 +139,7 @@ class Budget:
             u = "–" if t.u is None else f"{t.u * factor:.3g}"
             s = t.sensitivity(self.headline, e.value)
             c = t.contribution.get(self.headline)
-            per = " /K" if t.key == "temperature" else ""
+            per = PER.get(t.key, ("", ""))[1]
             rows.append(f"  {label[:36]:<36} {value:>10.4g} {u:>9}  {('–' if s is None else f'{s:+.3g}') + per:>13}  "
                         f"{'–' if c is None else f'{c / abs(e.value):.3%}':>10}")
         if self.untoleranced:

@@ -7,6 +7,7 @@ import pytest
 from frontrheo import water
 from frontrheo.analysis import analyze_trace, analyze_video, summary, trace_summary
 from frontrheo.config import Setup
+from frontrheo.errors import SetupError
 from frontrheo.kinematics import FrontTrace
 from frontrheo.theory import Tube
 from frontrheo.uncertainty import budget, budget_of, monte_carlo, video_of
@@ -131,3 +132,29 @@ def test_summary_carries_the_combined_uncertainties(analysed):
         t["contribution_eta_Pa_s"] or 0.0 for t in table["terms"])  # largest first
     assert "fps" in table["inputs_without_tolerance"]
     assert "uncertainty_budget" in trace_summary(a.rheology)  # a trace alone: the setup's inputs
+
+
+def test_the_viscosity_coefficients_tolerance_enters_through_the_temperatures_and_is_labelled_per_kelvin():
+    """η is reported at the stated T, so d ln η/dT = c ± u(c) adds η u(T) u(c); summary.json names the
+    temperature's sensitivity per K and the coefficient's in K, not d ln η/d ln q."""
+    base = dict(height=150e-6, pressure=500.0, tubes=(Tube(0.01, 125e-6),), temperature=295.15,
+                viscosity_tc=-0.02, tolerances={"temperature": 0.5, "viscosity_tc": 0.01}, front_model="quasi-steady",
+                fluid="newtonian")
+    rh = analyze_trace(_trace(Setup(**base)), Setup(**base))
+    b = budget(rh)
+    eta = b.estimates["eta"].value
+    terms = {t.key: t for t in b.terms}
+    assert terms["viscosity_tc"].contribution["eta"] == pytest.approx(eta * 0.5 * 0.01, rel=1e-12)
+    assert terms["temperature"].contribution["eta"] == pytest.approx(eta * 0.5 * 0.02, rel=1e-12)
+    assert b.estimates["eta"].systematic == pytest.approx(eta * 0.5 * math.hypot(0.02, 0.01), rel=1e-9)
+    rows = {t["input"]: t for t in b.summary()["uncertainty_budget"]["terms"]}
+    assert rows["temperature"]["dlneta_dT_1_K"] == pytest.approx(-0.02) and "dlneta_dlnq" not in rows["temperature"]
+    assert rows["viscosity_tc"]["dlneta_dtc_K"] == pytest.approx(0.5)
+    assert rows["height"]["dlneta_dlnq"] < 0  # the others keep their d ln η/d ln q
+    assert any("fluid's d ln η/dT [%/K]" in line and "+0.5 K" in line for line in b.lines())
+
+
+def test_a_viscosity_coefficient_tolerance_needs_a_temperature():
+    with pytest.raises(SetupError, match="viscosity_tc: .*give the temperature"):
+        Setup(height=150e-6, viscosity_tc=-0.02, tolerances={"viscosity_tc": 0.01})
+
