@@ -120,8 +120,9 @@ class Budget:
                       for t in self.terms]}
         return out
 
-    def lines(self, limit: int = 12) -> list[str]:
-        """The budget as text lines (largest contribution first), for the terminal and report."""
+    def lines(self, limit: int | None = None) -> list[str]:
+        """The budget as text lines (largest contribution first), for the terminal and report:
+        every input, or the first ``limit`` and a line saying how many more summary.json lists."""
         e = self.estimates[self.headline]
         unit, k = ("mPa·s", 1e3) if self.headline == "eta" else (UNITS[self.headline][2], 1.0)
         sym = {"eta": "η", "K": "K"}[self.headline]
@@ -142,6 +143,9 @@ class Budget:
             per = PER.get(t.key, ("", ""))[1]
             rows.append(f"  {label[:36]:<36} {value:>10.4g} {u:>9}  {('–' if s is None else f'{s:+.3g}') + per:>13}  "
                         f"{'–' if c is None else f'{c / abs(e.value):.3%}':>10}")
+        if limit is not None and len(self.terms) > limit:
+            rows.append(f"  … {len(self.terms) - limit} more input(s), with smaller contributions and sensitivities: "
+                        "summary.json's uncertainty_budget lists every one")
         if self.untoleranced:
             rows.append(f"  no tolerance given for {len(self.untoleranced)} input(s): they are not in u_c")
         return rows

@@ -158,3 +158,15 @@ def test_a_viscosity_coefficient_tolerance_needs_a_temperature():
     with pytest.raises(SetupError, match="viscosity_tc: .*give the temperature"):
         Setup(height=150e-6, viscosity_tc=-0.02, tolerances={"viscosity_tc": 0.01})
 
+
+def test_the_budget_table_shows_every_input_or_says_how_many_it_leaves_out():
+    from frontrheo.uncertainty_table import Budget, Estimate, Term
+
+    terms = [Term(f"tube{i}_length", 0.01, None, "given", {"eta": -1e-3 / (i + 1)}, {}) for i in range(14)]
+    b = Budget({"eta": Estimate(1e-3, 1e-6, 0.0)}, terms, "eta", None)
+    rows = b.lines()
+    assert sum("tube " in r and "length L" in r for r in rows) == 14 and "tube 14 length L [mm]" in rows[-2]
+    assert rows[-1] == "  no tolerance given for 14 input(s): they are not in u_c"
+    short = b.lines(limit=8)
+    assert sum("length L" in r for r in short) == 8
+    assert "… 6 more input(s)" in short[-2] and "summary.json" in short[-2]
