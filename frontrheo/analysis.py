@@ -270,7 +270,7 @@ def trace_summary(rh: Rheology, budget=None) -> dict:
                    exponent_n=ef.params["n"] if regime else None,
                    exponent_n_stderr=ef.stderr["n"] if regime else None,
                    exponent_tube_share=ef.params["tube_share"], exponent_r_squared=ef.r_squared)
-        if rh.setup.pressure is None and rh.setup.surface_tension is not None:  # capillary filling
+        if rh.setup.capillary_filling:
             m, m_err = ef.params["m"], ef.stderr["m"]
             washburn = abs(m - 0.5) <= max(3 * m_err, 0.02)  # x² = W t holds only for m = ½
             out.update(washburn_coefficient_m2_s=ef.params["A"] ** 2 if washburn else None,

@@ -1,6 +1,6 @@
 """What the capillary pressure does to a front's analysis (docs/physics.md "Capillary drive").
 
-* Capillary filling (no inlet pressure, γ and θ given) is driven by p_c alone, as in the
+* Capillary filling (no inlet pressure or ΔP = 0, γ and θ given) is driven by p_c alone, as in the
   capillary microviscometer of Srivastava, Davenport & Burns (Anal. Chem. 77, 383 (2005)): η follows
   from γ cos θ.
 * Only drive/η enters x(t), so p_c and η cannot be separated within one recording: where
@@ -48,7 +48,7 @@ def capillary_check(setup: Setup, eta_wall: float | None, u_max: float | None) -
     p_c = setup.capillary_pressure
     share = p_c / setup.drive
     out["capillary_share"] = share
-    if setup.pressure is None:
+    if setup.capillary_filling:
         notes.append(f"capillary filling: the drive is p_c = 2γ cos θ (1/b + 1/w) = {p_c:.4g} Pa alone, so η rests "
                      "on γ and θ (their tolerances enter the budget)")
     if abs(share) >= SHARE:

@@ -111,9 +111,9 @@ class Setup:
     """Geometry, drive and camera of one recording, SI (m, Pa, N/m, rad, frames/s, px/m, K,
     1/K, kg/m³).
 
-    Without ``pressure`` but with surface tension and contact angle the filling is
-    capillary (the drive is p_c alone). ``temperature`` is the liquid's, ``viscosity_tc``
-    its d ln η/dT (None: water's), ``density`` its density (None: water's at the
+    Without ``pressure`` (or with ΔP = 0) but with surface tension and contact angle the
+    filling is capillary (the drive is p_c alone, :attr:`capillary_filling`). ``temperature``
+    is the liquid's, ``viscosity_tc`` its d ln η/dT (None: water's), ``density`` its density (None: water's at the
     temperature). ``front_model`` "auto" fits the front with the liquid's inertia and the
     entrance losses where they take more than 0.1 % of the drive, "quasi-steady" never.
     ``side_walls`` False: the recording is of a 2-D slice of the channel (an sph2d run), a
@@ -210,6 +210,12 @@ class Setup:
         if self.surface_tension is None:
             return 0.0
         return float(capillary_pressure(self.surface_tension, self.contact_angle, self.channel))
+
+    @property
+    def capillary_filling(self) -> bool:
+        """Whether p_c alone drives the filling: surface tension and contact angle given, and
+        no inlet pressure or ΔP = 0 (the same physics)."""
+        return not self.pressure and self.surface_tension is not None
 
     @property
     def drive(self) -> float | None:

@@ -61,3 +61,21 @@ def test_an_unknown_capillary_pressure_is_warned_of_where_it_would_matter(pressu
     setup = Setup(height=150e-6, width=1e-3, pressure=pressure, tubes=(Tube(0.01, 125e-6),))
     rh = analyze_trace(_trace(setup, t_end=0.1 if warned else 0.002), setup)
     assert any(n.startswith("warning: no surface tension") for n in rh.notes) == warned
+
+
+def test_an_inlet_pressure_of_zero_is_capillary_filling_as_no_pressure_is():
+    t = np.linspace(0.0, 0.5, 200)
+    washburn = CAPILLARY.channel.f * 150e-6**2 * CAPILLARY.drive / (6 * 1e-3)
+    x = np.sqrt(0.5e-3**2 + washburn * t) + np.random.default_rng(0).normal(0, 1e-6, t.size)
+    trace = FrontTrace(np.arange(t.size), t, x, np.full(t.size, 1e-6))
+    out = []
+    for pressure in (None, 0.0):
+        setup = Setup(**{**CAPILLARY.__dict__, "pressure": pressure, "front_model": "quasi-steady", "fluid": "newtonian"})
+        assert setup.capillary_filling
+        rh = analyze_trace(trace, setup)
+        assert sum(n.startswith("capillary filling: the drive is p_c") for n in rh.notes) == 1
+        out.append(trace_summary(rh))
+    assert out[1]["washburn_coefficient_m2_s"] == pytest.approx(washburn, rel=2e-3)
+    assert out[1]["washburn_coefficient_m2_s"] == out[0]["washburn_coefficient_m2_s"]
+    assert out[1]["eta_Pa_s"] == pytest.approx(out[0]["eta_Pa_s"], rel=1e-9)
+    assert not Setup(**{**CAPILLARY.__dict__, "pressure": 100.0}).capillary_filling
