@@ -108,3 +108,11 @@ def test_the_width_of_a_wall_read_scale_moves_the_series_as_it_moves_each_record
     geometry = fit_pressure_series(series, capillary="given", origins=[0.0, 0.0])
     assert walls.systematic["eta"] / walls.params["eta"] == pytest.approx(width, rel=0.05)
     assert geometry.systematic["eta"] / geometry.params["eta"] < 0.6 * width  # the geometry alone: less than half
+
+
+def test_the_temperature_and_its_coefficients_tolerance_enter_the_series_budget():
+    tol = {"temperature": 0.5, "viscosity_tc": 0.01}
+    series = [(tr, replace(s, temperature=295.15, viscosity_tc=-0.02, tolerances=tol))
+              for tr, s in _series(1e-3, 1.0, 150.0, pressures=(300.0, 500.0), front_model="quasi-steady")]
+    g = fit_pressure_series(series)
+    assert g.systematic["eta"] == pytest.approx(g.params["eta"] * 0.5 * np.hypot(0.02, 0.01), rel=1e-9)
