@@ -1,11 +1,13 @@
 """Fits across pressures (docs/physics.md "Across pressures"): one fluid and channel at
 several pressures share η (or K, n) and p_c."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from frontrheo.config import Setup
 from frontrheo.errors import SetupError
-from frontrheo.group_fit import fit_pressure_series
+from frontrheo.group_fit import fit_pressure_series, undetermined
 from frontrheo.kinematics import FrontTrace
 from frontrheo.theory import Tube, front_position
 from recordings import moving_front
@@ -72,3 +74,45 @@ def test_a_common_scale_error_moves_eta_and_each_recordings_own_moves_p_c():
     # p_c rests on the drives' differences: a common stretch of 0.5 % moves it less than 0.02 % of each's own
     assert common.systematic["p_c"] < 0.5 * own.systematic["p_c"] and own.systematic["p_c"] > own.stderr["p_c"]
     assert own.systematic["eta"] < 0.2 * common.systematic["eta"]
+
+
+def test_a_series_whose_traces_do_not_determine_eta_and_p_c_is_reported_failed():
+    """One trace labelled 300 and 500 Pa: no η and p_c make the same front at both drives."""
+    (trace, setup), = _series(1e-3, 1.0, 0.0, pressures=(300.0,), front_model="quasi-steady")
+    g = fit_pressure_series([(trace, setup), (trace, replace(setup, pressure=500.0))])
+    assert g.failed is not None and "not determined" in g.failed and "p_c" in g.failed
+    assert g.summary()["failed"] == g.failed
+
+
+def test_undetermined_names_what_the_series_leaves_open():
+    values = {"eta": 1e-3, "p_c": 100.0}
+    assert undetermined(values, {"eta": 1e-5, "p_c": 5.0}, (300.0, 500.0)) is None
+    assert "η = 0.001 ± 0.002 Pa·s" in undetermined(values, {"eta": 2e-3, "p_c": 5.0}, (300.0, 500.0))
+    assert "smallest drive ΔP + p_c = 400 Pa" in undetermined(values, {"eta": 1e-5, "p_c": 500.0}, (300.0, 500.0))
+    assert undetermined(values, {"eta": np.nan, "p_c": 5.0}, (300.0, 500.0)) is not None  # NaN: undetermined
+
+
+def test_the_width_of_a_wall_read_scale_moves_the_series_as_it_moves_each_recordings_budget():
+    """A scale read off the walls is w apart: moving w stretches x too (the budget's d ln η/d ln w ≈ −2, not the
+    geometry's alone); the series' width term matches the single recordings' budgets."""
+    from frontrheo.analysis import analyze_trace
+    from frontrheo.uncertainty import budget
+    from frontrheo.uncertainty_inputs import Video
+
+    series = [(tr, replace(s, tolerances={"width": 1e-5}, fluid="newtonian"))
+              for tr, s in _series(1e-3, 1.0, 0.0, pressures=(300.0, 500.0), front_model="quasi-steady")]
+    video = Video(120e3, "channel walls", 500.0, "given", 0.0, wall_width_px=120.0)
+    single = [budget(analyze_trace(tr, s), video).terms for tr, s in series]
+    width = np.mean([next(t.contribution["eta"] for t in terms if t.key == "width") for terms in single]) / 1e-3
+    walls = fit_pressure_series(series, capillary="given", origins=[0.0, 0.0], wall_scaled=[True, True])
+    geometry = fit_pressure_series(series, capillary="given", origins=[0.0, 0.0])
+    assert walls.systematic["eta"] / walls.params["eta"] == pytest.approx(width, rel=0.05)
+    assert geometry.systematic["eta"] / geometry.params["eta"] < 0.6 * width  # the geometry alone: less than half
+
+
+def test_the_temperature_and_its_coefficients_tolerance_enter_the_series_budget():
+    tol = {"temperature": 0.5, "viscosity_tc": 0.01}
+    series = [(tr, replace(s, temperature=295.15, viscosity_tc=-0.02, tolerances=tol))
+              for tr, s in _series(1e-3, 1.0, 150.0, pressures=(300.0, 500.0), front_model="quasi-steady")]
+    g = fit_pressure_series(series)
+    assert g.systematic["eta"] == pytest.approx(g.params["eta"] * 0.5 * np.hypot(0.02, 0.01), rel=1e-9)
