@@ -103,25 +103,23 @@ def _wall_signal(image: np.ndarray, block: int = 40) -> np.ndarray:
     at 5° across 800 px), far beyond its own width: averaged along its own slope it stays
     sharp. Straight rows (the plain profile) win unless a slope is stronger."""
     h, w = image.shape
-    rows = np.arange(h, dtype=np.float64)
 
-    def signal(profile):
-        return gaussian_filter1d(np.abs(np.gradient(gaussian_filter1d(profile, 1.0))), 2.0)
+    def signal(profiles):
+        return gaussian_filter1d(np.abs(np.gradient(gaussian_filter1d(profiles, 1.0, axis=-1), axis=-1)), 2.0, axis=-1)
 
-    best = signal(image.astype(np.float64).mean(axis=1))
+    plain = signal(image.astype(np.float64).mean(axis=1))
     starts = np.arange(0, max(w - block, 0) + 1, block)
-    if len(starts) < 3:
-        return best
+    if len(starts) < 3 or h < 2:
+        return plain
     offsets = starts + 0.5 * (min(block, w) - 1) - 0.5 * (w - 1)
-    blocks = [image[:, s:s + block].astype(np.float64).mean(axis=1) for s in starts]
-    for slope in SLOPES:
-        if slope == 0.0:
-            continue
-        profile = np.mean([np.interp(rows + slope * o, rows, p) for o, p in zip(offsets, blocks)], axis=0)
-        candidate = signal(profile)
-        if candidate.max() > best.max():
-            best = candidate
-    return best
+    blocks = np.stack([image[:, s:s + block].astype(np.float64).mean(axis=1) for s in starts])  # blocks × rows
+    at = np.clip(np.arange(h)[None, None, :] + (SLOPES[:, None] * offsets[None, :])[:, :, None], 0, h - 1)
+    lo = np.minimum(at.astype(int), h - 2)
+    frac = at - lo
+    picked = np.take_along_axis(blocks[None], lo, axis=2) * (1 - frac) + np.take_along_axis(blocks[None], lo + 1, axis=2) * frac
+    sloped = signal(picked.mean(axis=1))  # slopes × rows
+    best = int(np.argmax(sloped.max(axis=1)))
+    return sloped[best] if sloped[best].max() > plain.max() else plain
 
 
 @dataclass(frozen=True)
