@@ -28,9 +28,11 @@ and a failure after the video is in place removes it. This module imports no Tai
 """
 from __future__ import annotations
 
+import ast
 import logging
 import math
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -187,21 +189,33 @@ def check_outputs(run_path: Path, video: Path, sidecar: Path) -> None:
         raise InputError(f"{run_path}: read-only, and sph render records the video in it")
     if video.exists() and video.samefile(run_path):
         raise InputError(f"-o {video}: is the run file itself")
-    ours = _is_ours(sidecar)
-    if sidecar.exists() and not ours:
+    described = _described_video(sidecar)
+    if sidecar.exists() and described is None:
         raise InputError(f"-o {video}: {sidecar} exists and was not written by sph render (the video's "
                          "sidecar goes there); move it or choose another name")
-    if video.exists() and not ours:
+    if described is not None and described != video.name:
+        raise InputError(f"-o {video}: {sidecar.name} is the sidecar sph render wrote for {described!r}, which "
+                         "would then be left with another video's setup; choose another name")
+    if video.exists() and described != video.name:
         raise InputError(f"-o {video}: exists and has no sidecar of sph render's beside it, so sph render "
                          "did not write it; remove it or choose another name")
 
 
-def _is_ours(sidecar: Path) -> bool:
+def _described_video(sidecar: Path) -> str | None:
+    """The name of the video that ``sidecar`` is the setup of, as its first line (sph render's
+    mark) says; "" for a mark without a readable name, None for a file sph render did not write."""
     try:
         with open(sidecar, "rb") as fh:
-            return fh.read(len(SIDECAR_MARK)) == SIDECAR_MARK.encode()
+            first = fh.readline(4096).decode("utf-8", "replace")
     except OSError:
-        return False
+        return None
+    if not first.startswith(SIDECAR_MARK):
+        return None
+    m = re.match(re.escape(SIDECAR_MARK) + r" the setup of ('(?:[^'\\]|\\.)*'|\"(?:[^\"\\]|\\.)*\"), rendered", first)
+    try:
+        return str(ast.literal_eval(m.group(1))) if m else ""
+    except (ValueError, SyntaxError):
+        return ""
 
 
 def _check_rate(fps: float, suffix: str) -> None:

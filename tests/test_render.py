@@ -138,6 +138,21 @@ def test_outputs_that_sph_render_did_not_write_are_kept(tmp_path, capsys):
 
 
 @pytest.mark.slow
+def test_a_video_beside_another_videos_sidecar_is_kept(tmp_path, capsys):
+    """a.toml, sph render's sidecar of a.tif, does not make a user's a.avi sph render's."""
+    path = _lumped(tmp_path)
+    args = ["--quiet", "--scale", "100px/mm", "--size", "480x160"]
+    assert _render(capsys, path, "-o", tmp_path / "a.tif", *args)[0] == 0
+    sidecar = (tmp_path / "a.toml").read_text()
+    mine = tmp_path / "a.avi"
+    mine.write_bytes(b"my recording")
+    _one_line(_render(capsys, path, "-o", mine, *args), "is the sidecar sph render wrote for 'a.tif'")
+    mine.unlink()
+    _one_line(_render(capsys, path, "-o", mine, *args), "is the sidecar sph render wrote for 'a.tif'")
+    assert (tmp_path / "a.toml").read_text() == sidecar and not mine.exists()
+
+
+@pytest.mark.slow
 def test_the_sidecar_lets_analyze_run_without_flags_and_agree_with_compare(tmp_path):
     from frontrheo.cli import main as frontrheo
     from frontrheo.compare import compare
