@@ -9,6 +9,10 @@
 * the receding watch: a region of the other sign growing from an end of the channel is the
   channel drying, not filling.
 
+Both detectors bridge a gap along the flow no wider than ``BRIDGE_PX`` (:func:`bridged`): a
+narrow band across the channel that the liquid does not change (an opaque electrode, a
+scratch) does not cut the wetted region in two.
+
 Positions are small oriented px: binned px from the inlet-side edge, along the flow.
 """
 from __future__ import annotations
@@ -45,8 +49,18 @@ class Blobs(NamedTuple):
         return self.labels[t:b + 1, left:self.right[i] + 1] == i + 1, int(left)
 
 
+#: the widest gap along the flow (full-resolution px) that the detectors bridge
+BRIDGE_PX = 10
+
 #: up to this many components, :func:`components` measures each one itself
 FEW_COMPONENTS = 16
+
+
+def bridged(mask: np.ndarray, downscale: int) -> np.ndarray:
+    """``mask`` (uint8, 0/255, rows × binned columns) with each row's gaps of up to
+    ``BRIDGE_PX`` full-resolution px between set pixels filled (a closing along the flow)."""
+    width = BRIDGE_PX // downscale + 1
+    return cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((1, width), np.uint8))
 
 
 def components(mask: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
@@ -102,12 +116,13 @@ class CoarseFront:
     def in_gate(self, lead, k: int):
         """Whether a leading edge in frame ``k`` is continuous with the tracked front: no
         further back than the previous frame's, no further ahead than the velocity allows
+        and a band of ``BRIDGE_PX`` (which may have hidden it, slowing its velocity) more
         (always, until the front has been seen 3 times)."""
         if self.lead_s is None or self.detections < 3:
             return np.ones_like(lead, bool)
         dk = k - self.last_k
         predicted = self.lead_s + self.v_s * dk
-        gate = 4.0 + 2.0 * abs(self.v_s) * dk
+        gate = 4.0 + BRIDGE_PX / self.s.downscale + 2.0 * abs(self.v_s) * dk
         return (lead >= self.lead_s - 3 - abs(self.v_s)) & (lead <= predicted + gate)
 
     def blobs(self, mask: np.ndarray) -> Blobs:
@@ -175,7 +190,7 @@ class CoarseFront:
         """Leading edge from the band's mean change along the channel (``signed``: the
         binned band's change against the background, times the liquid's sign), for a front
         too faint for MOG2's per-pixel test. Wet columns change by 4 ``profile_noise`` σ
-        with the liquid's sign in most rows; the wet run must start at the inlet (or behind
+        with the liquid's sign in most rows (short dry gaps :func:`bridged`); the wet run must start at the inlet (or behind
         the last front)."""
         if self.direction is None:
             return None
@@ -183,6 +198,7 @@ class CoarseFront:
             signed = signed[:, ::-1]
         profile = signed.mean(axis=0)
         wet = (profile > max(4.0 * profile_noise, 1.0)) & ((signed > 0).mean(axis=0) > 0.7)
+        wet = bridged(wet[None, :].astype(np.uint8) * 255, self.s.downscale)[0] > 0
         if self.lead_s is None:
             guess = self.inlet.guess(self.direction)
             start = 0 if guess is None else int(max(guess / self.s.downscale, 0)) + 1

@@ -13,7 +13,8 @@ the channel horizontal, levelled); each one goes through these stages in turn:
 * the coarse detectors (:mod:`frontrheo.coarse_front`): only a change with the liquid's
   sign (``liquid``: darker or brighter than the dry channel) can be liquid, the front is
   the blob that spans the channel and is joined to the inlet (:mod:`frontrheo.inlet_position`)
-  under a continuity gate, or the band profile's lead for a faint front; a growing region
+  under a continuity gate, or the band profile's lead for a faint front (both across a
+  narrow band the liquid does not change, such as an opaque electrode); a growing region
   of the other sign is a receding front, and is refused as such;
 * the sub-pixel leading edge with a standard error (:mod:`frontrheo.front_refinement`);
 * the trace ends when the front leaves the view or is lost; a trace that does not cross
@@ -31,7 +32,7 @@ import cv2
 import numpy as np
 
 from .calibration import ChannelBand, find_channel
-from .coarse_front import CoarseFront
+from .coarse_front import CoarseFront, bridged
 from .dry_channel import DryChannel
 from .edges import with_scatter
 from .errors import TrackingError
@@ -109,7 +110,7 @@ class _Tracker:
         if not dry.learnt:
             dry.learn()
         self.kymo.append(small.mean(axis=0).astype(np.uint8))
-        mask = dry.foreground(small)
+        mask = bridged(dry.foreground(small), s.downscale)
         signed = s.sign * (small.astype(np.float32) - dry.small)
         if front.detections < 30 or k % 8 == 0:  # once a front is well tracked, a sample suffices
             front.watch_receding(mask & (signed < 0).astype(np.uint8) * 255, 1 if front.detections < 30 else 8)

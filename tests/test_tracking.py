@@ -185,3 +185,27 @@ def test_components_are_opencvs(specks):
     n2, labels2, stats2 = components(mask)
     assert n2 == n and np.array_equal(labels2, labels)
     assert np.array_equal(stats2[1:], stats[1:])
+
+
+def test_front_crosses_opaque_stripes_across_the_channel():
+    """Bright electrodes across the channel, 6 px wide, that the liquid does not change:
+    the front is tracked past each of them, not held at the first one."""
+    n, look = 90, SMALL.with_(dust=0)
+    x = np.where(np.arange(n) < 12, np.nan, look.inlet_offset + (np.arange(n) - 12) * 6e-3 / n)
+    rng = np.random.default_rng(3)
+    stripes = np.zeros(look.width_px, bool)
+    for u in range(60, look.width_px, 100):
+        stripes[u:u + 6] = True
+    frames = []
+    for f in render_frames(x, look):
+        f[:, stripes] = np.clip(240 + rng.normal(0, look.noise, (f.shape[0], stripes.sum())), 0, 255)
+        frames.append(f)
+    r = track_front(frames, TrackerSettings())
+    truth = (x - look.inlet_offset) * look.px_per_m
+    err = r.x_px - truth[r.frame]
+    assert r.x_px.max() > 400 and "left the view" in r.end_reason
+    behind_stripe = np.zeros(r.frame.size, bool)  # liquid under a stripe cannot be seen
+    for u in range(60, look.width_px, 100):
+        behind_stripe |= (truth[r.frame] > u - 1) & (truth[r.frame] < u + 6 + 2 * TrackerSettings().edge_reach_px)
+    assert np.sqrt(np.mean(err[~behind_stripe] ** 2)) < 0.5
+    assert np.abs(err[behind_stripe]).max() < 7  # held at most at the stripe's near side
