@@ -42,6 +42,11 @@ log = logging.getLogger(__name__)
 
 #: the most segments a trace is cut into
 MAX_SEGMENTS = 2000
+#: a front fit that leaves more than this share of the trace's variance unexplained (R² below 1 − it),
+#: with residuals more than MISFIT_REFUSED times the positions' errors, does not describe the trace: it is
+#: failed, its η or K not reported (below R² = 0.99 one is warned about; a trace within its noise is not refused)
+UNEXPLAINED_REFUSED = 0.1
+MISFIT_REFUSED = 3.0
 #: n = m/(1 − m) of the front exponent is reported only where the tube's share of the resistance is below this
 EXPONENT_TUBE_SHARE = 0.1
 
@@ -111,6 +116,7 @@ def analyze_trace(trace: FrontTrace, setup: Setup) -> Rheology:
         table = segment_table(segs, setup, None, 1.0, 0.0)
         return Rheology(trace, setup, table, fits, None, "no pressure given", notes)
     front_fits, inertia = _front_fits(trace, setup)
+    front_fits = {k: _refused_if_poor(f, trace) for k, f in front_fits.items()}
     fits.update({k: front_fits[k] for k in ("newtonian", "power_law")})
     fluid, reason = _choose_fluid(setup.fluid, fits["power_law"])
     key = "newtonian" if fluid == "newtonian" else "power_law"
@@ -118,7 +124,7 @@ def analyze_trace(trace: FrontTrace, setup: Setup) -> Rheology:
     if inertia is not None:  # the quasi-steady fit beside, to say how far off it would be
         fits[key + "_quasi_steady"] = front_fits[key + "_quasi_steady"]
     n_split, n_err = (1.0, 0.0) if fluid == "newtonian" else (fit.params["n"], fit.stderr["n"])
-    if not fit.r_squared > 0.99:
+    if not fit.failed and not fit.r_squared > 0.99:
         notes.append(f"poor fit of the {fit.name} model to x(t) (R² = {fit.r_squared:.3f}): "
                      "check the setup (pressure, tube, geometry) and the tracked frame in report.png")
         log.warning(notes[-1])
@@ -154,6 +160,17 @@ def _front_fits(trace: FrontTrace, setup: Setup) -> tuple[dict[str, FitResult], 
     return {"newtonian": fit_newtonian_front(trace, drive, channel, tubes, inertia),
             "power_law": fit_power_law_front(trace, drive, channel, tubes, K0=K0, n0=n0, inertia=inertia),
             "newtonian_quasi_steady": newtonian, "power_law_quasi_steady": power_law}, inertia
+
+
+def _refused_if_poor(fit: FitResult, trace: FrontTrace) -> FitResult:
+    """``fit``, failed where it explains too little of ``trace`` and misses it by more than its
+    errors (:data:`UNEXPLAINED_REFUSED`, :data:`MISFIT_REFUSED`): a stalled or lost front, a wrong setup."""
+    misfit = float(np.sqrt(fit.mse) / np.median(trace.x_err)) if np.median(trace.x_err) > 0 else np.inf
+    if fit.failed or fit.r_squared >= 1.0 - UNEXPLAINED_REFUSED or misfit <= MISFIT_REFUSED:
+        return fit
+    return replace(fit, failed=f"R² = {fit.r_squared:.3f}, below {1.0 - UNEXPLAINED_REFUSED:g}, residuals {misfit:.3g}× "
+                              "the positions' errors: the model does not describe the tracked x(t); check the "
+                              "tracked front in report.png and the setup (pressure, tube, geometry)")
 
 
 def _model_checks(setup: Setup, trace: FrontTrace, fit: FitResult,

@@ -227,3 +227,18 @@ def test_minimise_steps_back_from_a_trial_step_out_of_the_models_domain():
     params.add("k", value=20.0)  # the Gauss–Newton step from here lands at k = −7.7
     out = minimise(residual, params)
     assert out.params["k"].value == pytest.approx(5.0, rel=1e-9)
+
+
+def test_a_front_fit_that_does_not_describe_the_trace_is_failed_not_reported():
+    """A front held at an obstacle after 10 frames (a stalled tracker): R² ≈ 0.3 and residuals far
+    beyond the positions' errors, so no η (a trace merely within its noise keeps its η: test_inertia)."""
+    from frontrheo.analysis import analyze_trace, trace_summary
+    from frontrheo.config import Setup
+
+    t = np.arange(54) / 50.0
+    x = np.sqrt(1.4e-3 ** 2 + 1.2e-5 * np.minimum(t, 0.18))
+    rh = analyze_trace(trace(x, t, 1e-6), Setup(height=150e-6, width=1e-3, pressure=500.0, tubes=TUBE))
+    fit = rh.fits["newtonian"]
+    assert fit.r_squared < 0.9 and "does not describe the tracked x(t)" in fit.failed
+    assert "eta_Pa_s" not in trace_summary(rh)
+    assert any("newtonian" in n and "R² = " in n and "its values are not reported" in n for n in rh.notes)
