@@ -151,8 +151,7 @@ class CoarseFront:
         ws = self.small_size[0]
         trail = b.left if self.direction == "left-to-right" else ws - 1 - b.right
         if self.lead_s is None:
-            guess = self.inlet.guess(self.direction)
-            limit = 1 if guess is None else guess / self.s.downscale + 3
+            limit = self._first_trail(self.direction)
         else:
             limit = self.lead_s + 2
         candidates = np.flatnonzero(b.big & (trail <= limit))
@@ -168,14 +167,21 @@ class CoarseFront:
             self.inlet.at_first_blob(b.labels == best + 1, float(trail[best]))
         return float(lead[np.argmax(b.area[candidates])])
 
+    def _first_trail(self, direction: str) -> float:
+        """How far from the image's inlet-side edge (small px, oriented) the first blob of the
+        liquid may begin: by the inlet's guess, else by the walls' beginning (a few px from the
+        edge, as where a region at the edge is wet from the start and so in the background)."""
+        guess = self.inlet.guess(direction)
+        if guess is None:
+            b = self.inlet.band
+            guess = (b.start if direction == "left-to-right" else self.inlet.w - 1 - b.stop) if b.found else -1.0
+        return max(guess / self.s.downscale + 3, 1)
+
     def _detect_direction(self, b: Blobs) -> bool:
         """Set the flow direction from the largest big blob joined to either end's inlet
         guess; False while there is none."""
         ws = self.small_size[0]
-        reach = {}
-        for d in DIRECTIONS[1:]:
-            g = self.inlet.guess(d)
-            reach[d] = 1 if g is None else g / self.s.downscale + 3
+        reach = {d: self._first_trail(d) for d in DIRECTIONS[1:]}
         from_left = b.big & (b.left <= reach["left-to-right"]) & (b.right < ws - 2)
         from_right = b.big & (b.right >= ws - 1 - reach["right-to-left"]) & (b.left > 1)
         if not (from_left.any() or from_right.any()):

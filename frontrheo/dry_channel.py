@@ -3,7 +3,8 @@
 MOG2 (shadows off) learns the channel during the warm-up frames and is frozen afterwards,
 so a slow or pinned front is never absorbed; its variances start at the sensor noise
 measured over the warm-up. The warm-up's mean images, at full resolution and binned, are
-the background the liquid's change is measured against. Each frame's illumination change
+the background the liquid's change is measured against; a front moving in the warm-up is
+left out of both, and of MOG2's training (:mod:`frontrheo.warmup`). Each frame's illumination change
 against them — a gain plane fitted over the channel still dry ahead of the front
 (:mod:`frontrheo.illumination`) — is divided out: lamp drift, auto exposure and flicker
 alike, with or without walls.
@@ -16,24 +17,24 @@ import numpy as np
 from .coarse_front import CoarseFront
 from .illumination import GainPlane
 from .tracker_settings import TrackerSettings
+from .warmup import dried, dry_mean, wetted
 
 #: the illumination's plane is refitted every this many frames, its level every frame
 PLANE_EVERY = 8
 
 
 class DryChannel:
-    """The background of the band (``full_shape``, rows × u) and of its binned copy
-    (``small_shape``), learnt over ``s.warmup`` frames: :meth:`add` each warm-up frame,
+    """The background of the band (rows × u) and of its binned copy (``small_shape``), learnt over ``s.warmup`` frames: :meth:`add` each warm-up frame,
     then :meth:`learn`. ``full`` and ``small`` are the mean images (float32), ``noise``
     the full-resolution sensor noise and ``profile_noise`` that of the binned band's
     column means (grey levels)."""
 
-    def __init__(self, s: TrackerSettings, small_shape: tuple[int, int], full_shape: tuple[int, int]):
+    def __init__(self, s: TrackerSettings, small_shape: tuple[int, int]):
         self.s = s
         self.mog = None  # built at the end of the warm-up, from its frames
         self.warm: list[np.ndarray] = []
         self.kernel = np.ones((5, 5), np.uint8)  # opens away specks the 3×3 smoothing spread
-        self.full_sum = np.zeros(full_shape, np.float64)
+        self.warm_full: list[np.ndarray] = []
         self.full = self.small = self.gain_ref = None
         self.gain = GainPlane(small_shape)
         self.levellings = 0
@@ -47,13 +48,17 @@ class DryChannel:
     def add(self, small: np.ndarray, sub: np.ndarray) -> None:
         """One warm-up frame: the binned band ``small`` and the full-resolution ``sub``."""
         self.warm.append(small)
-        self.full_sum += sub
+        self.warm_full.append(sub)
 
     def learn(self) -> None:
         """The background from the warm-up frames, and MOG2 trained on them."""
         warm = self.s.warmup
-        self.full = (self.full_sum / warm).astype(np.float32)
-        self.small = np.mean(self.warm, axis=0).astype(np.float32)
+        wet = wetted([self.s.sign * (f.astype(np.float32) - self.warm[0]) for f in self.warm])
+        shape = self.warm_full[0].shape[::-1]
+        self.full = dry_mean(self.warm_full, [cv2.resize(w.view(np.uint8), shape, interpolation=cv2.INTER_NEAREST) > 0
+                                              for w in wet])
+        self.small = dry_mean(self.warm, wet)
+        self.warm, self.warm_full = dried(self.warm, wet, self.small), []
         profiles = np.stack(self.warm).astype(np.float32).mean(axis=1)  # frames × columns
         self.profile_noise = float(np.median(np.std(profiles, axis=0, ddof=1))) if warm > 1 else 1.0
         self.gain_ref = self.gain.blocks(self.small)

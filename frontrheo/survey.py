@@ -15,7 +15,8 @@ seeking), :func:`survey` decides what a person would on a first look:
 * where the liquid starts: the walls' beginning (an inlet port or reservoir in view) or
   the edge of a region wet from the first frame.
 
-Changes are measured against the warm-up background after dividing out the illumination
+The warm-up background is each pixel's mean over the frames in which it is still dry
+(:mod:`frontrheo.warmup`). Changes are measured against it after dividing out the illumination
 (:mod:`frontrheo.illumination`), with the liquid's sign (``liquid``: "darker" or
 "brighter" than the dry channel).
 """
@@ -29,6 +30,7 @@ import numpy as np
 from .calibration import ChannelBand, find_channel
 from .illumination import GainPlane
 from .view import View
+from .warmup import dry_mean, wetted
 
 #: frames spread over the recording (after the warm-up) that the survey looks at
 SAMPLES = 12
@@ -74,13 +76,13 @@ def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
     view = View(raw_shape, roi, channel, invert)
     axis, axis_source = _axis(view, warm, later, sign, direction)
     view = View(raw_shape, roi, channel, invert, axis)
-    bg = np.mean([view(f) for f in warm], axis=0).astype(np.float32)
+    bg = _dry_background([view(f) for f in warm], sign)
     band = find_channel(bg)
     for _ in range(3):  # level, and measure again: a steep wall is first read a little short
         if not (band.found and abs(np.tan(np.radians(band.tilt_deg))) * bg.shape[1] > LEVEL_PX):
             break
         view = View(raw_shape, roi, channel, invert, axis, view.tilt_deg + band.tilt_deg)
-        bg = np.mean([view(f) for f in warm], axis=0).astype(np.float32)
+        bg = _dry_background([view(f) for f in warm], sign)
         band = find_channel(bg)
     samples = [(int(i), view(f)) for i, f in later]
     direction_found, wet_until = _anchor(bg, band, samples, sign)
@@ -121,6 +123,13 @@ def changes(bg: np.ndarray, frames: list[np.ndarray], sign: float) -> list[np.nd
     return out
 
 
+def _dry_background(images: list[np.ndarray], sign: float) -> np.ndarray:
+    """The warm-up's mean over each pixel's dry frames (:mod:`frontrheo.warmup`: a front
+    moving in the warm-up is not smeared into it)."""
+    images = [np.asarray(i, np.float32) for i in images]
+    return dry_mean(images, wetted(changes(images[0], images, sign)))
+
+
 def _colour_channel(view: View, warm, later, sign: float) -> tuple[int | None, bool]:
     """The BGR channel in which the liquid differs most from the dry channel, and whether to
     invert it so that the liquid keeps its grey sign; (None, False) to read luma."""
@@ -154,7 +163,7 @@ def _axis(view: View, warm, later, sign: float, direction: str) -> tuple[str, st
         return "vertical", "given direction"
     if direction in ("left-to-right", "right-to-left"):
         return "horizontal", "given direction"
-    bg = np.mean([view.grey(f) for f in warm], axis=0).astype(np.float32)
+    bg = _dry_background([view.grey(f) for f in warm], sign)
     across = {"horizontal": find_channel(bg), "vertical": find_channel(np.ascontiguousarray(bg.T))}
     found = {a: b for a, b in across.items() if b.found}
     if found:

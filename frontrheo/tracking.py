@@ -85,7 +85,7 @@ class _Tracker:
         self.h_img, self.w = first.shape
         sub_h = band.rows.stop - band.rows.start
         self.small_size = (self.w // s.downscale, sub_h // s.downscale)
-        self.dry = DryChannel(s, (self.small_size[1], self.small_size[0]), (sub_h, self.w))
+        self.dry = DryChannel(s, (self.small_size[1], self.small_size[0]))
         self.inlet = InletPosition(s, band, self.w)
         self.front = CoarseFront(s, self.small_size, self.inlet)
         self.refinement = FrontRefinement(s, band, self.w, self.dry)

@@ -209,3 +209,20 @@ def test_front_crosses_opaque_stripes_across_the_channel():
         behind_stripe |= (truth[r.frame] > u - 1) & (truth[r.frame] < u + 6 + 2 * TrackerSettings().edge_reach_px)
     assert np.sqrt(np.mean(err[~behind_stripe] ** 2)) < 0.5
     assert np.abs(err[behind_stripe]).max() < 7  # held at most at the stripe's near side
+
+
+def test_a_front_moving_through_the_warm_up_of_a_wall_less_view_is_tracked(tmp_path):
+    """No walls, and the front crosses a third of the view during the warm-up: its trail in
+    the warm-up's mean must neither read as walls nor hide the liquid from the tracker."""
+    from frontrheo.config import build_setup
+    from frontrheo.synthetic import write_video
+
+    n, look = 70, SMALL.with_(walls=False, dust=0, inlet_offset=0.0)
+    x = np.sqrt((0.2e-3) ** 2 + 2.5e-7 * np.arange(n))  # px: 20, 159 at frame 10, 416 at 69
+    write_video(tmp_path / "fast.avi", render_frames(x, look), 50.0, look)
+    a = analyze_video(tmp_path / "fast.avi", build_setup({"height": "150um", "pressure": "500Pa",
+                                                           "scale": "100px/mm"}))
+    assert not a.track.band.found and a.direction == "left-to-right"
+    truth = x * look.px_per_m
+    assert len(a.track.frame) >= n - TrackerSettings().warmup - 5
+    assert np.median(np.abs(a.track.x_px - truth[a.track.frame])) < 0.5
