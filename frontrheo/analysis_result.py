@@ -15,7 +15,7 @@ import pandas as pd
 
 from .config import Setup
 from .kinematics import FrontTrace
-from .recording_scale import raw_direction
+from .view import raw_direction
 from .survey import Survey
 from .track_result import TrackResult
 

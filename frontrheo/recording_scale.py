@@ -12,6 +12,7 @@ from .config import Setup
 from .errors import SetupError, TrackingError
 from .survey import Survey
 from .track_result import TrackResult
+from .view import raw_direction
 
 
 def frame_rate(container: float | None, given: float | None) -> tuple[float, str]:
@@ -72,11 +73,3 @@ def view_notes(look: Survey, track: TrackResult, setup: Setup) -> list[str]:
             track.inlet_source, f"where the {track.inlet_source}")
         notes.append(f"x is measured from the inlet {track.inlet_px:.1f} px into the image ({source})")
     return notes
-
-
-def raw_direction(axis: str, tracked: str) -> str:
-    """The way the liquid moves in the recording itself: the tracker's left-to-right or
-    right-to-left, read as up or down where the survey turned a vertical channel."""
-    if axis == "vertical":
-        return "up" if tracked == "left-to-right" else "down"
-    return tracked

@@ -10,6 +10,7 @@ import numpy as np
 from .calibration import ChannelBand
 from .errors import TrackingError
 from .tracker_settings import TrackerSettings
+from .view import raw_direction
 
 
 @dataclass
@@ -46,12 +47,15 @@ class TrackResult:
     rows_per_edge: int = 1
 
 
-def refusal(what: str, band: ChannelBand, direction: str | None) -> TrackingError:
+def refusal(what: str, band: ChannelBand, direction: str | None, axis: str) -> TrackingError:
     """The error for a recording whose trace is refused: ``what`` was wrong, and what the
-    tracker found (walls, direction), so that a person knows where to look."""
-    walls = (f"walls found (band rows {band.rows.start}–{band.rows.stop - 1}, tilt {band.tilt_deg:.2f}°)"
+    tracker found (walls, direction), so that a person knows where to look; as in the
+    recording, whose channel ``axis`` the tracker's view turned horizontal where vertical."""
+    across = "columns" if axis == "vertical" else "rows"  # the quarter turn takes a row v to the column x = v
+    walls = (f"walls found (band {across} {band.rows.start}–{band.rows.stop - 1}, tilt {band.tilt_deg:.2f}°)"
              if band.found else "no walls found (whole image)")
-    return TrackingError(f"{what}: {walls}, direction {direction or 'not seen'}; "
+    seen = "not seen" if direction is None else raw_direction(axis, direction)
+    return TrackingError(f"{what}: {walls}, {axis} axis, direction {seen}; "
                          "run frontrheo inspect on the recording to see what was found")
 
 
@@ -65,18 +69,18 @@ def filling_positions(x: list[float], s: TrackerSettings, band: ChannelBand, dir
     if receding >= max(3, s.lost_frames) and receding > detections:
         raise refusal(f"the liquid recedes: a region {other} than the background grows from an end of "
                       f"the channel (if the liquid looks {other} than the dry channel, pass --liquid {other})",
-                      band, direction)
+                      band, direction, s.axis)
     if not x:
-        raise refusal(f"no front found in view after the first {s.warmup} warm-up frames", band, direction)
+        raise refusal(f"no front found in view after the first {s.warmup} warm-up frames", band, direction, s.axis)
     x = np.asarray(x)
     need = max(10.0, s.min_travel * width)
     travel = float(np.ptp(x))
     if travel < need:
         raise refusal(f"the front never moves far enough: the best candidate moved {travel:.1f} px "
-                      f"over {len(x)} frames (at least {need:.0f} px needed)", band, direction)
+                      f"over {len(x)} frames (at least {need:.0f} px needed)", band, direction, s.axis)
     rise = float(x[-1] - x[0])
     back = float(-np.diff(x)[np.diff(x) < 0].sum())
     if rise <= 0 or back > 0.5 * rise:
         raise refusal(f"what was tracked does not advance consistently (net {rise:+.1f} px, "
-                      f"{back:.1f} px backwards)", band, direction)
+                      f"{back:.1f} px backwards)", band, direction, s.axis)
     return x

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 DIRECTIONS = ("auto", "left-to-right", "right-to-left")
 LIQUIDS = ("darker", "brighter")
+AXES = ("horizontal", "vertical")
 
 
 @dataclass(frozen=True)
@@ -29,12 +30,15 @@ class TrackerSettings:
     min_travel: float = 0.02  # the least distance a front must cover, as a fraction of the view (≥ 10 px)
     inlet_px: float | None = None
     wet_until: float | None = None
+    axis: str = "horizontal"  # the recording's channel axis (the view turns a vertical one): what a refusal names
 
     def __post_init__(self):
         if self.direction not in DIRECTIONS:
             raise ValueError(f"direction must be one of {DIRECTIONS}, got {self.direction!r}")
         if self.liquid not in LIQUIDS:
             raise ValueError(f"liquid must be one of {LIQUIDS}, got {self.liquid!r}")
+        if self.axis not in AXES:
+            raise ValueError(f"axis must be one of {AXES}, got {self.axis!r}")
         if self.warmup < 1 or self.downscale < 1:
             raise ValueError("warmup and downscale must be at least 1")
 

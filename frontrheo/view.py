@@ -97,3 +97,11 @@ class View:
         return {"roi_px": None if self.roi is None else list(self.roi), "axis": self.axis,
                 "tilt_deg": self.tilt_deg, "colour_channel": None if self.channel is None else "BGR"[self.channel],
                 "colour_inverted": self.invert}
+
+
+def raw_direction(axis: str, tracked: str) -> str:
+    """The way the liquid moves in the recording itself: the tracker's left-to-right or
+    right-to-left, read as up or down where the survey turned a vertical channel."""
+    if axis == "vertical":
+        return "up" if tracked == "left-to-right" else "down"
+    return tracked

@@ -226,3 +226,16 @@ def test_a_front_moving_through_the_warm_up_of_a_wall_less_view_is_tracked(tmp_p
     truth = x * look.px_per_m
     assert len(a.track.frame) >= n - TrackerSettings().warmup - 5
     assert np.median(np.abs(a.track.x_px - truth[a.track.frame])) < 0.5
+
+
+def test_a_refusal_names_the_axis_and_direction_of_the_recording(tmp_path):
+    """A vertical channel is tracked turned a quarter (its upward flow as left-to-right): a
+    refusal still says what the recording shows, its walls' columns and the flow up."""
+    from frontrheo.config import build_setup
+    from frontrheo.synthetic import write_video
+
+    look = SMALL.with_(direction="up", width_px=160, height_px=480)
+    x = np.where(np.arange(40) < 20, np.nan, 2e-3)  # enters, then never moves
+    write_video(tmp_path / "still_up.avi", render_frames(x, look), 100.0, look)
+    with pytest.raises(TrackingError, match=r"walls found \(band columns .*\), vertical axis, direction up;"):
+        analyze_video(tmp_path / "still_up.avi", build_setup({"height": "150um", "direction": "up"}))
