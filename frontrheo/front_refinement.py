@@ -59,20 +59,22 @@ class FrontRefinement:
     def _contrast(self, sub, bg, coarse_u: float, inlet_px: float | None) -> np.ndarray | None:
         """Per-row grey-level step from dry channel to liquid, measured just behind the
         meniscus, smoothed across rows (vignetting varies slowly) and over frames; None
-        until it can be measured. Sets the row grouping for a faint front."""
+        until it can be measured (``inlet_px``: where the liquid starts; a region wet from the
+        start shows no step). Sets the row grouping for a faint front."""
         self.contrast_frames += 1
         if (self.step_contrast is not None and self.group == 1 and self.contrast_frames > 8
                 and self.contrast_frames % CONTRAST_EVERY):
             return self.step_contrast  # a clear front's step changes slowly; a faint one's needs every frame
         start = int(max(inlet_px or 0.0, 0.0))  # where the liquid starts (oriented)
         hi = int(coarse_u) - 2 * self.s.edge_reach_px - 8
-        if hi < start + 10 and self.contrast is None:
+        unusable = self.step_contrast is None  # none yet, or too faint to use
+        if hi < start + 10 and unusable:
             hi = int(coarse_u) - 6  # the front has just entered: use the thin wet strip
         if hi >= start + 4:
             lo = max(hi - 10, start)
             c = median(sub[:, lo:hi].astype(np.float32) - bg[:, lo:hi], axis=1)
             c = median_filter(c, size=15, mode="nearest")
-            self.contrast = c if self.contrast is None else 0.7 * self.contrast + 0.3 * c
+            self.contrast = c if unusable else 0.7 * self.contrast + 0.3 * c
         level = None if self.contrast is None else float(median(np.abs(self.contrast)))
         if level is None or level < 2.0:
             self.step_contrast = None

@@ -64,7 +64,8 @@ def filling_positions(x: list[float], s: TrackerSettings, band: ChannelBand, dir
     """The tracked positions ``x`` as an array once they are a filling front's; otherwise
     the refusal: a region of the other sign grew from an end in more frames (``receding``)
     than the front was detected in (``detections``), no position at all, a travel under
-    ``s.min_travel`` of the view's ``width`` (10 px at least), or no consistent advance."""
+    ``s.min_travel`` of the view's ``width`` (10 px at least), or no consistent advance (a net
+    retreat, or a fall behind the furthest position reached by more than half the net advance)."""
     other = "brighter" if s.liquid == "darker" else "darker"
     if receding >= max(3, s.lost_frames) and receding > detections:
         raise refusal(f"the liquid recedes: a region {other} than the background grows from an end of "
@@ -79,8 +80,8 @@ def filling_positions(x: list[float], s: TrackerSettings, band: ChannelBand, dir
         raise refusal(f"the front never moves far enough: the best candidate moved {travel:.1f} px "
                       f"over {len(x)} frames (at least {need:.0f} px needed)", band, direction, s.axis)
     rise = float(x[-1] - x[0])
-    back = float(-np.diff(x)[np.diff(x) < 0].sum())
+    back = float(np.max(np.maximum.accumulate(x) - x))  # a slow front's noise steps back often, never far
     if rise <= 0 or back > 0.5 * rise:
-        raise refusal(f"what was tracked does not advance consistently (net {rise:+.1f} px, "
-                      f"{back:.1f} px backwards)", band, direction, s.axis)
+        raise refusal(f"what was tracked does not advance consistently (net {rise:+.1f} px, at one point "
+                      f"{back:.1f} px behind the furthest it had reached)", band, direction, s.axis)
     return x

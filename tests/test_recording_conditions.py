@@ -78,3 +78,30 @@ def test_inspect_shows_what_analyze_will_see(tmp_path):
     assert "axis vertical" in proc.stdout and "moves up" in proc.stdout and "pass --scale" in proc.stdout
     assert (out / "inspect.png").stat().st_size > 20_000
     assert main(["inspect", str(REAL), "-o", str(out), "--quiet"]) == 0  # its own folder is replaced
+
+
+@pytest.mark.slow
+def test_real_footage_at_a_fifth_of_its_contrast_is_tracked_as_at_full(tmp_path):
+    """The sample with its contrast cut to a fifth (the front ≈ 19 grey levels) under noise
+    σ = 3: followed from soon after the warm-up, where the clean recording is. Its slow front's
+    noise steps back often but never far (it was refused as not advancing consistently), and
+    the liquid's step is measured on what entered, not on the strip wet from the start."""
+    import cv2
+
+    clean = analyze_video(REAL, build_setup({"height": "300um", "scale": "20px/mm"})).track
+    source = cv2.VideoCapture(str(REAL))
+    writer = cv2.VideoWriter(str(tmp_path / "faint.avi"), cv2.VideoWriter_fourcc(*"MJPG"), source.get(5),
+                             (int(source.get(3)), int(source.get(4))))
+    rng = np.random.default_rng(0)
+    while True:
+        ok, frame = source.read()
+        if not ok:
+            break
+        faint = 200 + 0.2 * (frame.astype(np.float32) - 200) + rng.normal(0, 3, frame.shape)
+        writer.write(np.clip(faint, 0, 255).astype(np.uint8))
+    writer.release()
+    a = analyze_video(tmp_path / "faint.avi", build_setup({"height": "300um", "scale": "20px/mm"}))
+    assert a.direction == "up"
+    assert len(a.track.frame) >= 0.9 * len(clean.frame)
+    ref = dict(zip(clean.frame.tolist(), clean.x_px))
+    assert np.median(np.abs([x - ref[k] for k, x in zip(a.track.frame.tolist(), a.track.x_px)])) < 0.5

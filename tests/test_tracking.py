@@ -239,3 +239,15 @@ def test_a_refusal_names_the_axis_and_direction_of_the_recording(tmp_path):
     write_video(tmp_path / "still_up.avi", render_frames(x, look), 100.0, look)
     with pytest.raises(TrackingError, match=r"walls found \(band columns .*\), vertical axis, direction up;"):
         analyze_video(tmp_path / "still_up.avi", build_setup({"height": "150um", "direction": "up"}))
+
+
+def test_a_trace_that_falls_far_behind_its_furthest_point_is_refused_its_noise_is_not():
+    from frontrheo.track_result import filling_positions
+
+    band, s = find_channel(np.full((60, 400), 100, np.uint8)), TrackerSettings()
+    rng = np.random.default_rng(1)
+    slow = list(20 + np.linspace(0, 30, 300) + rng.normal(0, 0.35, 300))  # steps back half the time, by ≤ 1.5 px
+    assert filling_positions(slow, s, band, "left-to-right", 400, 0, 300)[-1] == slow[-1]
+    zigzag = list(np.r_[np.linspace(20, 60, 20), np.linspace(60, 30, 20), np.linspace(30, 70, 20)])
+    with pytest.raises(TrackingError, match="30.0 px behind the furthest it had reached"):
+        filling_positions(zigzag, s, band, "left-to-right", 400, 0, 60)
