@@ -38,7 +38,7 @@ from .edges import with_scatter
 from .errors import TrackingError
 from .front_refinement import FrontRefinement
 from .inlet_position import InletPosition
-from .track_result import Overlay, TrackResult, filling_positions
+from .track_result import Overlay, TrackResult, filling_positions, refusal
 from .tracker_settings import DIRECTIONS, LIQUIDS, TrackerSettings
 
 __all__ = ["DIRECTIONS", "LIQUIDS", "Overlay", "TrackResult", "TrackerSettings", "track_front"]
@@ -147,6 +147,9 @@ class _Tracker:
     def result(self, frames_read: int) -> TrackResult:
         """The trace, once it is a filling front's (:func:`~frontrheo.track_result.filling_positions`)."""
         front = self.front
+        if frames_read <= self.s.warmup:
+            raise refusal(f"only {frames_read} frames read, no more than the {self.s.warmup} warm-up frames that "
+                          "learn the dry channel", self.band, front.direction, self.s.axis)
         x = filling_positions(self.x, self.s, self.band, front.direction, self.w, front.receding, front.detections)
         kymo = np.stack(self.kymo) if self.kymo else None
         return TrackResult(np.asarray(self.frames), x, with_scatter(self.frames, x, np.asarray(self.err)),

@@ -71,9 +71,10 @@ class FrameSource:
             self.numbers.append(number)
             yield frame
         if self.n_frames and self.frames_read < self.n_frames:
+            if not self.truncated:  # once, however often the recording is read (the survey, then the tracker)
+                log.warning("%s: read %d of the %d frames it announces (truncated?); analysing those",
+                            self.path.name, self.frames_read, self.n_frames)
             self.truncated = True
-            log.warning("%s: read %d of the %d frames it announces (truncated?); analysing those",
-                        self.path.name, self.frames_read, self.n_frames)
 
     def read_at(self, indices, colour: bool = False) -> list[np.ndarray]:
         """The frames at ``indices`` (in the recording's order), by seeking (JPEG packets: read

@@ -1,5 +1,6 @@
 """The command line through a subprocess: the main job, and every kind of bad input."""
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -120,3 +121,15 @@ def test_a_reader_that_stops_reading_ends_the_command_quietly(tmp_path):
     proc.stdout.close()  # the reader gone before the first line
     err = proc.stderr.read()
     assert proc.wait(timeout=300) == 141 and "error" not in err and "Exception" not in err, err
+
+
+def test_a_video_cut_within_its_warm_up_is_refused_saying_so_and_warned_of_once(tmp_path):
+    rec = make_recording(tmp_path / "full.avi", frames=40)
+    data = rec.path.read_bytes()
+    cut = tmp_path / "cut.avi"
+    cut.write_bytes(data[: int(len(data) * 0.15)])
+    out = tmp_path / "res"
+    proc = run("analyze", cut, "--height", "150um", "--fps", "500", "-o", out)
+    assert proc.returncode == 2 and not out.exists()
+    assert proc.stderr.count("(truncated?)") == 1
+    assert re.search(r"error: only \d frames read, no more than the 10 warm-up frames", proc.stderr)
