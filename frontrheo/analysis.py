@@ -72,7 +72,13 @@ def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | No
     tick = (lambda k: progress(k, source.n_frames)) if progress else None
     # turned in the decoder's thread, beside the tracking
     frames = prefetch(map(look.view, source.frames(colour=look.view.channel is not None)))
-    track = track_front(frames, settings, band=look.band, progress=tick)
+    try:
+        track = track_front(frames, settings, band=look.band, progress=tick)
+    except TrackingError as exc:
+        several = look.several_channels()
+        if several is None:
+            raise
+        raise TrackingError(f"{several}; what was seen there: {exc}") from None
     elapsed = time.perf_counter() - started
     number = np.asarray(source.numbers)[track.frame]  # frame numbers: a dropped frame leaves its gap
     t = number / fps

@@ -57,6 +57,8 @@ def format_inspection(ins: Inspection, out: Path | None = None) -> str:
                              else "not found (the whole image is tracked)"),
              "  scale: " + (f"{ins.scale * 1e-3:.2f} px/mm ({ins.scale_source})" if ins.scale
                              else ins.scale_source)]
+    if s.several_channels():
+        lines.append(f"  {s.several_channels()}")
     if v.roi is not None:
         lines.append(f"  region of interest: x, y, w, h = {', '.join(map(str, v.roi))} px")
     if v.channel is not None:

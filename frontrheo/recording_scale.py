@@ -65,6 +65,8 @@ def view_notes(look: Survey, track: TrackResult, setup: Setup) -> list[str]:
                      + (", inverted" if v.invert else ""))
     if v.tilt_deg:
         notes.append(f"the channel is tilted by {v.tilt_deg:.2f}° in the image: positions are measured along it")
+    if look.several_channels():
+        notes.append(f"warning: {look.several_channels()}")
     if not b.found:
         notes.append("no channel walls found: tracked over the whole width of the image"
                      + (" (region of interest)" if v.roi else ""))

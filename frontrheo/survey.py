@@ -36,6 +36,8 @@ from .warmup import dry_mean, wetted
 SAMPLES = 12
 #: a channel whose walls drift by more than this across the image is rotated level
 LEVEL_PX = 0.5
+#: the fewest rows beside the channel's walls searched for another channel's
+MIN_ROWS = 16
 
 
 @dataclass
@@ -51,6 +53,17 @@ class Survey:
     samples: list[tuple[int, np.ndarray]] = field(default_factory=list, repr=False)  # (index, tracker image)
     axis_source: str = ""
     notes: list[str] = field(default_factory=list)
+    other_channels: list[tuple[int, int]] = field(default_factory=list)  # wall pairs beside the band's (rows)
+
+    def several_channels(self) -> str | None:
+        """What to tell a user whose view holds other channels than the band's, or None."""
+        if not self.other_channels:
+            return None
+        across = "columns" if self.view.axis == "vertical" else "rows"
+        bands = [(self.band.rows.start, self.band.rows.stop)] + self.other_channels
+        listed = ", ".join(f"{a}–{b - 1}" for a, b in sorted(bands))
+        return (f"several channels in view (bands between wall pairs at {across} {listed}; the one at "
+                f"{self.band.rows.start}–{self.band.rows.stop - 1} analysed): pass --roi x,y,w,h to choose a channel")
 
 
 def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
@@ -90,7 +103,23 @@ def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
         direction_found = direction
     elif direction in ("up", "down"):  # the quarter turn clockwise takes "up" to left-to-right
         direction_found = "left-to-right" if direction == "up" else "right-to-left"
-    return Survey(view, band, bg, frames[0], direction_found, wet_until, samples, axis_source)
+    return Survey(view, band, bg, frames[0], direction_found, wet_until, samples, axis_source,
+                  other_channels=_other_channels(bg, band))
+
+
+def _other_channels(bg: np.ndarray, band: ChannelBand) -> list[tuple[int, int]]:
+    """The bands (rows) of wall pairs found beside ``band``'s walls, above and below them, at
+    least half as strong: a chip with several channels in view."""
+    if not band.found:
+        return []
+    out = []
+    for lo, hi in ((0, int(band.top) - 2), (int(np.ceil(band.bottom)) + 3, bg.shape[0])):
+        if hi - lo < MIN_ROWS:
+            continue
+        other = find_channel(np.ascontiguousarray(bg[lo:hi]))
+        if other.found and other.strength >= 0.5 * band.strength:
+            out.append((other.rows.start + lo, other.rows.stop + lo))
+    return out
 
 
 def _first(source, count: int, colour: bool):

@@ -251,3 +251,19 @@ def test_a_trace_that_falls_far_behind_its_furthest_point_is_refused_its_noise_i
     zigzag = list(np.r_[np.linspace(20, 60, 20), np.linspace(60, 30, 20), np.linspace(30, 70, 20)])
     with pytest.raises(TrackingError, match="30.0 px behind the furthest it had reached"):
         filling_positions(zigzag, s, band, "left-to-right", 400, 0, 60)
+
+
+def test_a_chip_of_several_channels_is_said_to_hold_them(tmp_path):
+    """Three channels in view and no --roi: the survey names their bands and asks for --roi
+    (what analyze warns of, and puts before a refusal); a single channel's view names none."""
+    from frontrheo.survey import survey
+    from frontrheo.synthetic import Look
+
+    chip = Look(width_px=640, height_px=480, px_per_m=100e3, neighbours=(0.6, 1.4), pitch=1.3e-3, dust=0)
+    make_recording(tmp_path / "chip.avi", look=chip, frames=20)
+    s = survey(open_frames(tmp_path / "chip.avi"), TrackerSettings().warmup)
+    centres = sorted([(s.band.rows.start + s.band.rows.stop) / 2] + [(a + b) / 2 for a, b in s.other_channels])
+    assert np.allclose(centres, 240 + np.array([-130, 0, 130]), atol=3)  # 1.3 mm apart at 100 px/mm
+    assert "several channels in view" in s.several_channels() and "--roi" in s.several_channels()
+    make_recording(tmp_path / "one.avi", look=chip.with_(neighbours=()), frames=20)
+    assert survey(open_frames(tmp_path / "one.avi"), TrackerSettings().warmup).several_channels() is None
