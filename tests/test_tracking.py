@@ -267,3 +267,22 @@ def test_a_chip_of_several_channels_is_said_to_hold_them(tmp_path):
     assert "several channels in view" in s.several_channels() and "--roi" in s.several_channels()
     make_recording(tmp_path / "one.avi", look=chip.with_(neighbours=()), frames=20)
     assert survey(open_frames(tmp_path / "one.avi"), TrackerSettings().warmup).several_channels() is None
+
+
+def test_the_warm_up_background_leaves_out_a_moving_front_and_keeps_the_walls():
+    from frontrheo.warmup import dry_mean, wetted
+
+    rng = np.random.default_rng(2)
+    dry = np.full((60, 200), 150.0, np.float32)
+    dry[20:24], dry[40:44] = 230.0, 230.0  # walls, which the liquid between them does not change
+    frames = []
+    for k in range(10):
+        f = dry.copy()
+        f[24:40, :20 + 15 * k] -= 40.0  # the front moves 15 px a frame between the walls
+        frames.append(f + rng.normal(0, 3, f.shape).astype(np.float32))
+    wet = wetted([-(f - frames[0]) for f in frames])
+    assert not wet[-1][:22].any() and not wet[-1][42:].any()  # the walls and outside: dry throughout
+    assert wet[-1][22:24].mean() < 0.3 and wet[-1][40:42].mean() < 0.3  # but for noise, beside the liquid
+    assert wet[-1][26:38, 25:150].all() and not wet[-1][:, 170:].any()
+    bg = dry_mean(frames, wet)
+    assert np.abs(bg[:, 20:] - dry[:, 20:]).max() < 12 and abs(float(np.mean(bg[24:40, 20:150] - 150))) < 0.5
