@@ -196,8 +196,8 @@ class CoarseFront:
         """Leading edge from the band's mean change along the channel (``signed``: the
         binned band's change against the background, times the liquid's sign), for a front
         too faint for MOG2's per-pixel test. Wet columns change by 4 ``profile_noise`` σ
-        with the liquid's sign in most rows (short dry gaps :func:`bridged`); the wet run must start at the inlet (or behind
-        the last front)."""
+        with the liquid's sign in most rows (short dry gaps :func:`bridged`); the wet run must
+        start at the inlet (or behind the last front)."""
         if self.direction is None:
             return None
         if self.direction == "right-to-left":

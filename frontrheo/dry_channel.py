@@ -4,10 +4,10 @@ MOG2 (shadows off) learns the channel during the warm-up frames and is frozen af
 so a slow or pinned front is never absorbed; its variances start at the sensor noise
 measured over the warm-up. The warm-up's mean images, at full resolution and binned, are
 the background the liquid's change is measured against; a front moving in the warm-up is
-left out of both, and of MOG2's training (:mod:`frontrheo.warmup`). Each frame's illumination change
-against them — a gain plane fitted over the channel still dry ahead of the front
-(:mod:`frontrheo.illumination`) — is divided out: lamp drift, auto exposure and flicker
-alike, with or without walls.
+left out of both, and of MOG2's training (:mod:`frontrheo.warmup`). Each frame's
+illumination change against them — a gain plane fitted over the channel still dry ahead
+of the front (:mod:`frontrheo.illumination`) — is divided out: lamp drift, auto exposure
+and flicker alike, with or without walls.
 """
 from __future__ import annotations
 
@@ -24,10 +24,10 @@ PLANE_EVERY = 8
 
 
 class DryChannel:
-    """The background of the band (rows × u) and of its binned copy (``small_shape``), learnt over ``s.warmup`` frames: :meth:`add` each warm-up frame,
-    then :meth:`learn`. ``full`` and ``small`` are the mean images (float32), ``noise``
-    the full-resolution sensor noise and ``profile_noise`` that of the binned band's
-    column means (grey levels)."""
+    """The background of the band (rows × u) and of its binned copy (``small_shape``),
+    learnt over ``s.warmup`` frames: :meth:`add` each warm-up frame, then :meth:`learn`.
+    ``full`` and ``small`` are the mean images (float32), ``noise`` the full-resolution
+    sensor noise and ``profile_noise`` that of the binned band's column means (grey levels)."""
 
     def __init__(self, s: TrackerSettings, small_shape: tuple[int, int]):
         self.s = s
