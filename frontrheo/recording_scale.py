@@ -12,6 +12,7 @@ from .config import Setup
 from .errors import SetupError, TrackingError
 from .survey import Survey
 from .track_result import TrackResult
+from .view import raw_direction
 
 
 def frame_rate(container: float | None, given: float | None) -> tuple[float, str]:
@@ -64,6 +65,8 @@ def view_notes(look: Survey, track: TrackResult, setup: Setup) -> list[str]:
                      + (", inverted" if v.invert else ""))
     if v.tilt_deg:
         notes.append(f"the channel is tilted by {v.tilt_deg:.2f}° in the image: positions are measured along it")
+    if look.several_channels():
+        notes.append(f"warning: {look.several_channels()}")
     if not b.found:
         notes.append("no channel walls found: tracked over the whole width of the image"
                      + (" (region of interest)" if v.roi else ""))
@@ -72,11 +75,3 @@ def view_notes(look: Survey, track: TrackResult, setup: Setup) -> list[str]:
             track.inlet_source, f"where the {track.inlet_source}")
         notes.append(f"x is measured from the inlet {track.inlet_px:.1f} px into the image ({source})")
     return notes
-
-
-def raw_direction(axis: str, tracked: str) -> str:
-    """The way the liquid moves in the recording itself: the tracker's left-to-right or
-    right-to-left, read as up or down where the survey turned a vertical channel."""
-    if axis == "vertical":
-        return "up" if tracked == "left-to-right" else "down"
-    return tracked

@@ -15,7 +15,8 @@ seeking), :func:`survey` decides what a person would on a first look:
 * where the liquid starts: the walls' beginning (an inlet port or reservoir in view) or
   the edge of a region wet from the first frame.
 
-Changes are measured against the warm-up background after dividing out the illumination
+The warm-up background is each pixel's mean over the frames in which it is still dry
+(:mod:`frontrheo.warmup`). Changes are measured against it after dividing out the illumination
 (:mod:`frontrheo.illumination`), with the liquid's sign (``liquid``: "darker" or
 "brighter" than the dry channel).
 """
@@ -29,11 +30,14 @@ import numpy as np
 from .calibration import ChannelBand, find_channel
 from .illumination import GainPlane
 from .view import View
+from .warmup import dry_mean, wetted
 
 #: frames spread over the recording (after the warm-up) that the survey looks at
 SAMPLES = 12
 #: a channel whose walls drift by more than this across the image is rotated level
 LEVEL_PX = 0.5
+#: the fewest rows beside the channel's walls searched for another channel's
+MIN_ROWS = 16
 
 
 @dataclass
@@ -49,6 +53,17 @@ class Survey:
     samples: list[tuple[int, np.ndarray]] = field(default_factory=list, repr=False)  # (index, tracker image)
     axis_source: str = ""
     notes: list[str] = field(default_factory=list)
+    other_channels: list[tuple[int, int]] = field(default_factory=list)  # wall pairs beside the band's (rows)
+
+    def several_channels(self) -> str | None:
+        """What to tell a user whose view holds other channels than the band's, or None."""
+        if not self.other_channels:
+            return None
+        across = "columns" if self.view.axis == "vertical" else "rows"
+        bands = [(self.band.rows.start, self.band.rows.stop)] + self.other_channels
+        listed = ", ".join(f"{a}–{b - 1}" for a, b in sorted(bands))
+        return (f"several channels in view (bands between wall pairs at {across} {listed}; the one at "
+                f"{self.band.rows.start}–{self.band.rows.stop - 1} analysed): pass --roi x,y,w,h to choose a channel")
 
 
 def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
@@ -74,13 +89,13 @@ def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
     view = View(raw_shape, roi, channel, invert)
     axis, axis_source = _axis(view, warm, later, sign, direction)
     view = View(raw_shape, roi, channel, invert, axis)
-    bg = np.mean([view(f) for f in warm], axis=0).astype(np.float32)
+    bg = _dry_background([view(f) for f in warm], sign)
     band = find_channel(bg)
     for _ in range(3):  # level, and measure again: a steep wall is first read a little short
         if not (band.found and abs(np.tan(np.radians(band.tilt_deg))) * bg.shape[1] > LEVEL_PX):
             break
         view = View(raw_shape, roi, channel, invert, axis, view.tilt_deg + band.tilt_deg)
-        bg = np.mean([view(f) for f in warm], axis=0).astype(np.float32)
+        bg = _dry_background([view(f) for f in warm], sign)
         band = find_channel(bg)
     samples = [(int(i), view(f)) for i, f in later]
     direction_found, wet_until = _anchor(bg, band, samples, sign)
@@ -88,7 +103,23 @@ def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
         direction_found = direction
     elif direction in ("up", "down"):  # the quarter turn clockwise takes "up" to left-to-right
         direction_found = "left-to-right" if direction == "up" else "right-to-left"
-    return Survey(view, band, bg, frames[0], direction_found, wet_until, samples, axis_source)
+    return Survey(view, band, bg, frames[0], direction_found, wet_until, samples, axis_source,
+                  other_channels=_other_channels(bg, band))
+
+
+def _other_channels(bg: np.ndarray, band: ChannelBand) -> list[tuple[int, int]]:
+    """The bands (rows) of wall pairs found beside ``band``'s walls, above and below them, at
+    least half as strong: a chip with several channels in view."""
+    if not band.found:
+        return []
+    out = []
+    for lo, hi in ((0, int(band.top) - 2), (int(np.ceil(band.bottom)) + 3, bg.shape[0])):
+        if hi - lo < MIN_ROWS:
+            continue
+        other = find_channel(np.ascontiguousarray(bg[lo:hi]))
+        if other.found and other.strength >= 0.5 * band.strength:
+            out.append((other.rows.start + lo, other.rows.stop + lo))
+    return out
 
 
 def _first(source, count: int, colour: bool):
@@ -119,6 +150,13 @@ def changes(bg: np.ndarray, frames: list[np.ndarray], sign: float) -> list[np.nd
         gain.fit(gain.blocks(img), ref, np.ones_like(ref, bool))
         out.append(sign * (img / gain.field() - bg))
     return out
+
+
+def _dry_background(images: list[np.ndarray], sign: float) -> np.ndarray:
+    """The warm-up's mean over each pixel's dry frames (:mod:`frontrheo.warmup`: a front
+    moving in the warm-up is not smeared into it)."""
+    images = [np.asarray(i, np.float32) for i in images]
+    return dry_mean(images, wetted(changes(images[0], images, sign)))
 
 
 def _colour_channel(view: View, warm, later, sign: float) -> tuple[int | None, bool]:
@@ -154,7 +192,7 @@ def _axis(view: View, warm, later, sign: float, direction: str) -> tuple[str, st
         return "vertical", "given direction"
     if direction in ("left-to-right", "right-to-left"):
         return "horizontal", "given direction"
-    bg = np.mean([view.grey(f) for f in warm], axis=0).astype(np.float32)
+    bg = _dry_background([view.grey(f) for f in warm], sign)
     across = {"horizontal": find_channel(bg), "vertical": find_channel(np.ascontiguousarray(bg.T))}
     found = {a: b for a, b in across.items() if b.found}
     if found:

@@ -13,7 +13,8 @@ the channel horizontal, levelled); each one goes through these stages in turn:
 * the coarse detectors (:mod:`frontrheo.coarse_front`): only a change with the liquid's
   sign (``liquid``: darker or brighter than the dry channel) can be liquid, the front is
   the blob that spans the channel and is joined to the inlet (:mod:`frontrheo.inlet_position`)
-  under a continuity gate, or the band profile's lead for a faint front; a growing region
+  under a continuity gate, or the band profile's lead for a faint front (both across a
+  narrow band the liquid does not change, such as an opaque electrode); a growing region
   of the other sign is a receding front, and is refused as such;
 * the sub-pixel leading edge with a standard error (:mod:`frontrheo.front_refinement`);
 * the trace ends when the front leaves the view or is lost; a trace that does not cross
@@ -31,13 +32,13 @@ import cv2
 import numpy as np
 
 from .calibration import ChannelBand, find_channel
-from .coarse_front import CoarseFront
+from .coarse_front import CoarseFront, bridged
 from .dry_channel import DryChannel
 from .edges import with_scatter
 from .errors import TrackingError
 from .front_refinement import FrontRefinement
 from .inlet_position import InletPosition
-from .track_result import Overlay, TrackResult, filling_positions
+from .track_result import Overlay, TrackResult, filling_positions, refusal
 from .tracker_settings import DIRECTIONS, LIQUIDS, TrackerSettings
 
 __all__ = ["DIRECTIONS", "LIQUIDS", "Overlay", "TrackResult", "TrackerSettings", "track_front"]
@@ -84,7 +85,7 @@ class _Tracker:
         self.h_img, self.w = first.shape
         sub_h = band.rows.stop - band.rows.start
         self.small_size = (self.w // s.downscale, sub_h // s.downscale)
-        self.dry = DryChannel(s, (self.small_size[1], self.small_size[0]), (sub_h, self.w))
+        self.dry = DryChannel(s, (self.small_size[1], self.small_size[0]))
         self.inlet = InletPosition(s, band, self.w)
         self.front = CoarseFront(s, self.small_size, self.inlet)
         self.refinement = FrontRefinement(s, band, self.w, self.dry)
@@ -109,7 +110,7 @@ class _Tracker:
         if not dry.learnt:
             dry.learn()
         self.kymo.append(small.mean(axis=0).astype(np.uint8))
-        mask = dry.foreground(small)
+        mask = bridged(dry.foreground(small), s.downscale)
         signed = s.sign * (small.astype(np.float32) - dry.small)
         if front.detections < 30 or k % 8 == 0:  # once a front is well tracked, a sample suffices
             front.watch_receding(mask & (signed < 0).astype(np.uint8) * 255, 1 if front.detections < 30 else 8)
@@ -131,7 +132,9 @@ class _Tracker:
             return False
         self.inlet.settle(lead_s, sub, dry.full, front.direction)
         if s.refine:
-            tip = self.refinement.tip(sub, coarse_u, k, image, front.direction, self.inlet.px)
+            guess = self.inlet.guess(front.direction)  # before the inlet is measured: where the liquid starts
+            liquid_from = self.inlet.px if self.inlet.px is not None or guess is None else guess + 0.5
+            tip = self.refinement.tip(sub, coarse_u, k, image, front.direction, liquid_from)
         else:
             tip = (coarse_u, s.downscale / np.sqrt(12.0))
         front.advance(lead_s, k)
@@ -144,6 +147,9 @@ class _Tracker:
     def result(self, frames_read: int) -> TrackResult:
         """The trace, once it is a filling front's (:func:`~frontrheo.track_result.filling_positions`)."""
         front = self.front
+        if frames_read <= self.s.warmup:
+            raise refusal(f"only {frames_read} frames read, no more than the {self.s.warmup} warm-up frames that "
+                          "learn the dry channel", self.band, front.direction, self.s.axis)
         x = filling_positions(self.x, self.s, self.band, front.direction, self.w, front.receding, front.detections)
         kymo = np.stack(self.kymo) if self.kymo else None
         return TrackResult(np.asarray(self.frames), x, with_scatter(self.frames, x, np.asarray(self.err)),

@@ -185,3 +185,104 @@ def test_components_are_opencvs(specks):
     n2, labels2, stats2 = components(mask)
     assert n2 == n and np.array_equal(labels2, labels)
     assert np.array_equal(stats2[1:], stats[1:])
+
+
+def test_front_crosses_opaque_stripes_across_the_channel():
+    """Bright electrodes across the channel, 6 px wide, that the liquid does not change:
+    the front is tracked past each of them, not held at the first one."""
+    n, look = 90, SMALL.with_(dust=0)
+    x = np.where(np.arange(n) < 12, np.nan, look.inlet_offset + (np.arange(n) - 12) * 6e-3 / n)
+    rng = np.random.default_rng(3)
+    stripes = np.zeros(look.width_px, bool)
+    for u in range(60, look.width_px, 100):
+        stripes[u:u + 6] = True
+    frames = []
+    for f in render_frames(x, look):
+        f[:, stripes] = np.clip(240 + rng.normal(0, look.noise, (f.shape[0], stripes.sum())), 0, 255)
+        frames.append(f)
+    r = track_front(frames, TrackerSettings())
+    truth = (x - look.inlet_offset) * look.px_per_m
+    err = r.x_px - truth[r.frame]
+    assert r.x_px.max() > 400 and "left the view" in r.end_reason
+    behind_stripe = np.zeros(r.frame.size, bool)  # liquid under a stripe cannot be seen
+    for u in range(60, look.width_px, 100):
+        behind_stripe |= (truth[r.frame] > u - 1) & (truth[r.frame] < u + 6 + 2 * TrackerSettings().edge_reach_px)
+    assert np.sqrt(np.mean(err[~behind_stripe] ** 2)) < 0.5
+    assert np.abs(err[behind_stripe]).max() < 7  # held at most at the stripe's near side
+
+
+def test_a_front_moving_through_the_warm_up_of_a_wall_less_view_is_tracked(tmp_path):
+    """No walls, and the front crosses a third of the view during the warm-up: its trail in
+    the warm-up's mean must neither read as walls nor hide the liquid from the tracker."""
+    from frontrheo.config import build_setup
+    from frontrheo.synthetic import write_video
+
+    n, look = 70, SMALL.with_(walls=False, dust=0, inlet_offset=0.0)
+    x = np.sqrt((0.2e-3) ** 2 + 2.5e-7 * np.arange(n))  # px: 20, 159 at frame 10, 416 at 69
+    write_video(tmp_path / "fast.avi", render_frames(x, look), 50.0, look)
+    a = analyze_video(tmp_path / "fast.avi", build_setup({"height": "150um", "pressure": "500Pa",
+                                                           "scale": "100px/mm"}))
+    assert not a.track.band.found and a.direction == "left-to-right"
+    truth = x * look.px_per_m
+    assert len(a.track.frame) >= n - TrackerSettings().warmup - 5
+    assert np.median(np.abs(a.track.x_px - truth[a.track.frame])) < 0.5
+
+
+def test_a_refusal_names_the_axis_and_direction_of_the_recording(tmp_path):
+    """A vertical channel is tracked turned a quarter (its upward flow as left-to-right): a
+    refusal still says what the recording shows, its walls' columns and the flow up."""
+    from frontrheo.config import build_setup
+    from frontrheo.synthetic import write_video
+
+    look = SMALL.with_(direction="up", width_px=160, height_px=480)
+    x = np.where(np.arange(40) < 20, np.nan, 2e-3)  # enters, then never moves
+    write_video(tmp_path / "still_up.avi", render_frames(x, look), 100.0, look)
+    with pytest.raises(TrackingError, match=r"walls found \(band columns .*\), vertical axis, direction up;"):
+        analyze_video(tmp_path / "still_up.avi", build_setup({"height": "150um", "direction": "up"}))
+
+
+def test_a_trace_that_falls_far_behind_its_furthest_point_is_refused_its_noise_is_not():
+    from frontrheo.track_result import filling_positions
+
+    band, s = find_channel(np.full((60, 400), 100, np.uint8)), TrackerSettings()
+    rng = np.random.default_rng(1)
+    slow = list(20 + np.linspace(0, 30, 300) + rng.normal(0, 0.35, 300))  # steps back half the time, by ≤ 1.5 px
+    assert filling_positions(slow, s, band, "left-to-right", 400, 0, 300)[-1] == slow[-1]
+    zigzag = list(np.r_[np.linspace(20, 60, 20), np.linspace(60, 30, 20), np.linspace(30, 70, 20)])
+    with pytest.raises(TrackingError, match="30.0 px behind the furthest it had reached"):
+        filling_positions(zigzag, s, band, "left-to-right", 400, 0, 60)
+
+
+def test_a_chip_of_several_channels_is_said_to_hold_them(tmp_path):
+    """Three channels in view and no --roi: the survey names their bands and asks for --roi
+    (what analyze warns of, and puts before a refusal); a single channel's view names none."""
+    from frontrheo.survey import survey
+    from frontrheo.synthetic import Look
+
+    chip = Look(width_px=640, height_px=480, px_per_m=100e3, neighbours=(0.6, 1.4), pitch=1.3e-3, dust=0)
+    make_recording(tmp_path / "chip.avi", look=chip, frames=20)
+    s = survey(open_frames(tmp_path / "chip.avi"), TrackerSettings().warmup)
+    centres = sorted([(s.band.rows.start + s.band.rows.stop) / 2] + [(a + b) / 2 for a, b in s.other_channels])
+    assert np.allclose(centres, 240 + np.array([-130, 0, 130]), atol=3)  # 1.3 mm apart at 100 px/mm
+    assert "several channels in view" in s.several_channels() and "--roi" in s.several_channels()
+    make_recording(tmp_path / "one.avi", look=chip.with_(neighbours=()), frames=20)
+    assert survey(open_frames(tmp_path / "one.avi"), TrackerSettings().warmup).several_channels() is None
+
+
+def test_the_warm_up_background_leaves_out_a_moving_front_and_keeps_the_walls():
+    from frontrheo.warmup import dry_mean, wetted
+
+    rng = np.random.default_rng(2)
+    dry = np.full((60, 200), 150.0, np.float32)
+    dry[20:24], dry[40:44] = 230.0, 230.0  # walls, which the liquid between them does not change
+    frames = []
+    for k in range(10):
+        f = dry.copy()
+        f[24:40, :20 + 15 * k] -= 40.0  # the front moves 15 px a frame between the walls
+        frames.append(f + rng.normal(0, 3, f.shape).astype(np.float32))
+    wet = wetted([-(f - frames[0]) for f in frames])
+    assert not wet[-1][:22].any() and not wet[-1][42:].any()  # the walls and outside: dry throughout
+    assert wet[-1][22:24].mean() < 0.3 and wet[-1][40:42].mean() < 0.3  # but for noise, beside the liquid
+    assert wet[-1][26:38, 25:150].all() and not wet[-1][:, 170:].any()
+    bg = dry_mean(frames, wet)
+    assert np.abs(bg[:, 20:] - dry[:, 20:]).max() < 12 and abs(float(np.mean(bg[24:40, 20:150] - 150))) < 0.5
