@@ -18,7 +18,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
+from scipy.ndimage import gaussian_filter1d, uniform_filter1d
 from scipy.optimize import OptimizeWarning, curve_fit
 from scipy.special import ndtr
 
@@ -36,8 +36,8 @@ class ChannelBand:
     found: bool  # False when the walls were not found and the whole frame is used
     tilt_deg: float = 0.0
     strength: float = 0.0  # the weaker wall's edge signal over the profile's median
-    start: float = 0.0  # first column (block centre) where both walls are present
-    stop: float = 0.0  # last such column
+    start: float = 0.0  # where both walls begin (u, the boundary of their first column; 0: the image's edge)
+    stop: float = 0.0  # where they end
 
     @property
     def width_px(self) -> float:
@@ -86,8 +86,53 @@ def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float =
     if rows.stop - rows.start < 4:  # too narrow to track between them: not a channel's walls
         return none
     strength = float(min(edge[int(np.clip(round(r), 0, h - 1))] for r in (top_mid, bottom_mid)) / noise)
-    return ChannelBand(top_mid, bottom_mid, rows, True, tilt, strength, max(top.start, bot.start),
-                       min(top.stop, bot.stop))
+    start, stop = _walls_extent(image, top, bot)
+    return ChannelBand(top_mid, bottom_mid, rows, True, tilt, strength, start, stop)
+
+
+def _walls_extent(image: np.ndarray, top: "_Wall", bot: "_Wall", reach: int = 6) -> tuple[float, float]:
+    """The first and last column where both walls show, to a pixel: per column, each wall's
+    grey-level range within ``reach`` rows of its line (smoothed over 5 columns) over its
+    median where the blocks found the wall, the smaller of the two; the run above ½ around the
+    blocks' middle (an inlet port or a reservoir, where the walls are not, ends it), each end
+    then placed halfway between the levels on its two sides (the wall's contrast varies)."""
+    h, w = image.shape
+    cols = np.arange(w)
+    shown = np.full(w, np.inf)
+    for wall in (top, bot):
+        rows = np.clip(np.round(wall.a + wall.b * cols).astype(int)[None, :] + np.arange(-reach, reach + 1)[:, None], 0, h - 1)
+        patch = uniform_filter1d(image[rows, cols[None, :]].astype(np.float64), 5, axis=1)
+        spread = patch.max(axis=0) - patch.min(axis=0)
+        found = (cols >= wall.start) & (cols <= wall.stop)
+        shown = np.minimum(shown, spread / max(float(np.median(spread[found] if found.any() else spread)), 1e-9))
+    lo, hi = max(top.start, bot.start), min(top.stop, bot.stop)
+    middle = int(np.clip(round(0.5 * (lo + hi)), 0, w - 1))
+    if shown[middle] <= 0.5:
+        return lo, hi
+    gaps = np.flatnonzero(shown <= 0.5)
+    before, after = gaps[gaps < middle], gaps[gaps > middle]
+    start = _end(shown, int(before[-1]) + 1, +1) if before.size else 0.0
+    stop = _end(shown, int(after[0]) - 1, -1) if after.size else float(w - 1)
+    return start, stop
+
+
+def _end(shown: np.ndarray, i: int, inward: int) -> float:
+    """Where the wall run near column ``i`` (the run continuing towards ``inward``) begins:
+    the crossing, interpolated between columns, of the level halfway between the medians 3–10
+    columns on either side; the boundary between two columns is at their mean."""
+    n = len(shown)
+    steps = np.arange(3, 11)
+    level = 0.5 * (np.median(shown[np.clip(i + inward * steps, 0, n - 1)]) +
+                   np.median(shown[np.clip(i - inward * steps, 0, n - 1)]))
+    while 0 <= i - inward < n and shown[i - inward] > level:
+        i -= inward
+    while 0 <= i + inward < n and shown[i] <= level:
+        i += inward
+    if not 0 <= i - inward < n:
+        return float(i)
+    outside, inside = shown[i - inward], shown[i]
+    frac = (level - outside) / max(inside - outside, 1e-9)
+    return float(i - inward + inward * np.clip(frac, 0.0, 1.0))
 
 
 #: the slopes (rows per column) at which :func:`_wall_signal` looks for the walls: tilts of up

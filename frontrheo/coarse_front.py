@@ -164,7 +164,7 @@ class CoarseFront:
             return None
         best = candidates[np.argmax(b.area[candidates])]
         if self.lead_s is None and self.inlet.awaits_first_blob(self.direction):
-            self.inlet.at_first_blob(b.labels == best + 1, float(trail[best]))
+            self.inlet.at_first_blob(b.labels == best + 1, float(trail[best]), self.direction)
         return float(lead[np.argmax(b.area[candidates])])
 
     def _first_trail(self, direction: str) -> float:

@@ -63,12 +63,13 @@ def format_inspection(ins: Inspection, out: Path | None = None) -> str:
         lines.append(f"  region of interest: x, y, w, h = {', '.join(map(str, v.roi))} px")
     if v.channel is not None:
         lines.append(f"  colour: read in the {'BGR'[v.channel]} channel" + (" (inverted)" if v.invert else ""))
-    if s.wet_until is not None:
-        lines.append(f"  a region is wet from the first frame up to u = {s.wet_until:.0f} px: x is measured "
-                     "from where the front leaves it")
-    elif b.found and (b.start > 0.05 * v.shape[1] or b.stop < 0.95 * v.shape[1]):
+    walls_in_view = b.found and (b.start > 0.05 * v.shape[1] or b.stop < 0.95 * v.shape[1])
+    if walls_in_view:
         lines.append(f"  the walls run from u = {b.start:.0f} to {b.stop:.0f} px: an inlet in view is measured "
                      "from where they begin")
+    if s.wet_until is not None:
+        lines.append(f"  a region is wet from the first frame up to u = {s.wet_until:.0f} px: " +
+                     ("the liquid is tracked from there" if b.found else "x is measured from where the front leaves it"))
     lines.append(f"  the liquid is taken to look {ins.setup.liquid} than the dry channel (--liquid)")
     if out is not None:
         lines.append(f"  written: {out}/inspect.png")
@@ -100,10 +101,15 @@ def write_inspection(ins: Inspection, path: str | Path) -> Path:
         x, y = v.to_raw([0.2 * w, 0.45 * w] if s.direction == "left-to-right" else [0.8 * w, 0.55 * w],
                         [0.5 * (b.rows.start + b.rows.stop)] * 2)
         ax.annotate("", xy=(x[1], y[1]), xytext=(x[0], y[0]), arrowprops=dict(color="c", width=2))
-    start = s.wet_until if s.wet_until is not None else (b.start if b.found and b.start > 0.05 * w else None)
+    start = s.wet_until if s.wet_until is not None else None
+    if b.found:  # the inlet, where the walls begin (or the image's edge)
+        if s.direction == "right-to-left":
+            start = b.stop if b.stop < 0.95 * w else None
+        else:
+            start = b.start if b.start > 0.05 * w else None
     if start is not None:
         x, y = v.to_raw([start, start], [b.rows.start, b.rows.stop - 1])
-        ax.plot(x, y, "m-", lw=2, label="liquid starts here")
+        ax.plot(x, y, "m-", lw=2, label="inlet (x = 0)")
         ax.legend(fontsize=8, loc="upper right")
     ax.set_title("first frame as recorded: band (yellow), axis and direction (cyan)", fontsize=9)
     ax.set_axis_off()

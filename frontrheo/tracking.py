@@ -132,9 +132,7 @@ class _Tracker:
             return False
         self.inlet.settle(lead_s, sub, dry.full, front.direction)
         if s.refine:
-            guess = self.inlet.guess(front.direction)  # before the inlet is measured: where the liquid starts
-            liquid_from = self.inlet.px if self.inlet.px is not None or guess is None else guess + 0.5
-            tip = self.refinement.tip(sub, coarse_u, k, image, front.direction, liquid_from)
+            tip = self.refinement.tip(sub, coarse_u, k, image, front.direction, self.inlet.liquid_from(front.direction))
         else:
             tip = (coarse_u, s.downscale / np.sqrt(12.0))
         front.advance(lead_s, k)
