@@ -6,7 +6,8 @@ from recordings import SMALL, make_recording, tracking_error
 from frontrheo.analysis import analyze_video
 from frontrheo.calibration import find_channel
 from frontrheo.errors import TrackingError
-from frontrheo.synthetic import render_frames
+from frontrheo.config import Setup
+from frontrheo.synthetic import render_frames, synthesize
 from frontrheo.tracking import TrackerSettings, track_front
 from frontrheo.video import open_frames
 
@@ -286,3 +287,22 @@ def test_the_warm_up_background_leaves_out_a_moving_front_and_keeps_the_walls():
     assert wet[-1][26:38, 25:150].all() and not wet[-1][:, 170:].any()
     bg = dry_mean(frames, wet)
     assert np.abs(bg[:, 20:] - dry[:, 20:]).max() < 12 and abs(float(np.mean(bg[24:40, 20:150] - 150))) < 0.5
+
+
+@pytest.mark.parametrize("port_px", [0.0, 150.0])
+def test_a_front_already_in_the_channel_at_the_start_does_not_move_the_inlet(tmp_path, port_px):
+    """x is measured from where the walls begin (a port in view), or from the image's edge where
+    they run from it, whatever was wet in the first frame: here the front is 0.4 mm in."""
+    fps, n = 500.0, 60
+    t = np.arange(n) / fps
+    x = 0.4e-3 + 15e-3 * t  # m from the inlet, already in the channel at frame 0
+    look = SMALL.with_(inlet_offset=-port_px / SMALL.px_per_m)
+    truth = synthesize(tmp_path / "in.avi", t, x, look, fps)
+    setup = Setup(height=150e-6, width=1e-3, pressure=500.0, fps=fps, scale=SMALL.px_per_m)
+    a = analyze_video(tmp_path / "in.avi", setup)
+    source = a.track.inlet_source
+    assert source == ("walls begin" if port_px else "image edge")
+    trace = a.rheology.trace
+    frames = np.asarray(trace.frame)
+    err_px = (np.asarray(trace.x) - truth.set_index("frame").loc[frames, "x_mm"].to_numpy() * 1e-3) * SMALL.px_per_m
+    assert abs(np.median(err_px)) < 1.0  # x from the inlet, not from the first frame's front
