@@ -130,6 +130,8 @@ class Channel(Scene):
             x_t = float(self.lumped_front(params.end_time))
             x_end = x_t if x_end is None else min(x_end, x_t)
         self.x_end = min(x_end, self.length)
+        # the run stops at the end position, or without one where the front reaches the channel's end
+        self.x_stop = min(params.end_position, self.length) if params.end_position is not None else self.length
         x0 = params.start_position
         if x0 is None:
             x0 = 0.0 if g.tubes else START_FRACTION * self.x_end
@@ -282,10 +284,22 @@ class Channel(Scene):
             x_inlet = -0.5 * BUFFER_MARGIN_SUPPORTS * 2 * self.h
             wetting = NeutralWetting(solver.f, self._cross(), WETTING_REACH * self.spacing, x_inlet)
             deficit = DeficitPressure(solver.f, solver.eos, self.spacing, self.h, x_inlet)
-        x_stop = self.params.end_position if self.params.end_position is not None else math.inf
         solver.stages = ChannelStages(
             solver.f, solver.grid, self.inlet, self.edge, self.guard, self.slip, wetting, deficit,
-            None if BULK_TENSION is None else BulkTension(solver.eos, BULK_TENSION), x_stop)
+            None if BULK_TENSION is None else BulkTension(solver.eos, BULK_TENSION), self.x_stop,
+            dry_cause=self.dry_cause)
+
+    @property
+    def dry_cause(self) -> str:
+        """Why the inlet buffer ran dry: it holds the liquid that fills the channel to
+        :attr:`x_end` (where the lumped front is at the end time, the end position or the channel's
+        end) and the SPH front filled more before it stopped."""
+        if self.x_end < self.x_stop:
+            return (f"it holds the liquid to fill the channel to {self.x_end * 1e3:.4g} mm, where the lumped "
+                    "front is at end_time, and the front ran ahead of the lumped one; give end_position "
+                    "or a shorter end_time")
+        return (f"it holds the liquid to fill the channel to {self.x_end * 1e3:.4g} mm, where the run stops, "
+                "and the front's column outran it")
 
     def diagnostics(self, solver) -> dict[str, float]:
         """Inlet and front state after the last step; the pressures' means are since the

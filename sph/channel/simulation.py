@@ -14,7 +14,8 @@ writing a run.h5 that frontrheo reads unchanged (frontrheo.runfile contract).
 The SPH models run through the one time loop of sph.simulation (:class:`ChannelSimulation` is
 its channel set-up); the front is its watch (:class:`FrontWatch`): every step's front and buffer
 mass come back in the launch's records (sph.channel.stages), and the run ends at the step whose
-front reaches the end position, or at the end time.
+front reaches the end position (without one, the channel's end: a case whose end time would carry
+the front past it stops there, saying so), or at the end time.
 
 The trace's clock is the lumped model's (``trace_time_offset_s`` = t_lumped(x0) added to the
 solver time; /diagnostics keep the solver time). Every case key is a root attribute (``case_*``, SI); ``case_toml`` holds the file as written.
@@ -83,6 +84,8 @@ def _run_lumped(case: ChannelCase, output) -> dict:
     x_end = min(case.end_position or g.length, g.length)
     t_end = float(front_time(x_end, drive, fl.K, fl.n, g.channel, g.tubes))
     if case.end_time is not None:
+        if case.end_position is None and t_end < case.end_time:
+            _warn_channel_end(case, t_end)
         t_end = min(t_end, case.end_time)
     t = np.linspace(0.0, t_end, LUMPED_SAMPLES)
     run = lumped_run(t, g.height, g.width, g.pressure, g.tubes, fl.contract())
@@ -95,6 +98,12 @@ def _run_lumped(case: ChannelCase, output) -> dict:
     write_run(output, run)
     return {"model": "lumped", "wall_time_s": wall, "steps": 0, "n_fluid": 0, "n_wall": 0,
             "front_m": float(run.x_m[-1]), "t_end_s": t_end}
+
+
+def _warn_channel_end(case: ChannelCase, t: float) -> None:
+    """Say that the front reached the channel's end at ``t`` (trace clock), before the case's end time."""
+    log.warning("the front reached the channel's end (%.4g mm) at t = %.4g ms, before end_time = %.4g ms: "
+                "the run stops there", case.geometry.length * 1e3, t * 1e3, case.end_time * 1e3)
 
 
 class ChannelSimulation(TimeLoop):
@@ -182,6 +191,8 @@ class ChannelSimulation(TimeLoop):
         case, solver, front, reason = self.case, self.solver, self.watch.front, self.watch.end_reason
         log.info("channel %s: %d steps in %.1f s, front %.3f mm at t = %.4g s (%s)", case.generator,
                  solver.steps, wall, front * 1e3, solver.t, reason)
+        if reason == "channel_end" and case.end_time is not None:
+            _warn_channel_end(case, solver.t + self.scene.t0)
         return {"model": case.model, "wall_time_s": wall, "steps": solver.steps,
                 "n_fluid": self.parameters["n_fluid"], "n_wall": self.parameters["n_wall"],
                 "front_m": front, "t_end_s": solver.t, "end_reason": reason}
@@ -191,7 +202,7 @@ class FrontWatch(RunWatch):
     """The channel run's front, watched after each launch (sph.simulation.TimeLoop.run): each
     step's front and buffer mass (its record, sph.channel.stages) into the trace, one sample
     every ``[output] trace_interval``; the fluid's positions at ``[output] frame_rate``; the
-    end of the run at the step whose front reaches the end position. At the end the trace's
+    end of the run at the step whose front reaches the end position (or the channel's end). At the end the trace's
     last sample, /trace (:meth:`finish`) and the run's end attributes."""
 
     def __init__(self, case: ChannelCase, scene, particles):
@@ -204,7 +215,7 @@ class FrontWatch(RunWatch):
         self.fps = case.output.frame_rate
         self.frames = 0
         self.next_frame = 0.0 if self.fps else math.inf  # the k-th frame at the first step from k/fps on
-        self.x_stop = case.end_position if case.end_position is not None else math.inf
+        self.x_stop = scene.x_stop  # the end position, or the channel's end
         self.last = None  # t, front, buffer mass after the last step
 
     def observe(self, solver, writer) -> bool:
@@ -230,7 +241,7 @@ class FrontWatch(RunWatch):
 
     @property
     def reached(self) -> bool:
-        """Whether the front has reached the end position."""
+        """Whether the front has reached the end position (or the channel's end)."""
         return bool(self.last[1] >= self.x_stop)
 
     @property
@@ -240,9 +251,9 @@ class FrontWatch(RunWatch):
 
     @property
     def end_reason(self) -> str:
-        """What ended the run: the end position, the end time, or the time cap."""
+        """What ended the run: the end position, the channel's end, the end time, or the time cap."""
         if self.reached:
-            return "end_position"
+            return "end_position" if self.case.end_position is not None else "channel_end"
         if self.case.end_time is None:
             return f"time cap ({TIME_CAP:g} × the lumped time): the front stalled"
         return "end_time"

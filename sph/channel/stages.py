@@ -34,7 +34,7 @@ class ChannelStages(SceneStages):
     record_slots = 3
 
     def __init__(self, fields, grid, inlet, edge, guard, slip=None, wetting=None, deficit=None,
-                 bulk_tension=None, x_stop: float = math.inf):
+                 bulk_tension=None, x_stop: float = math.inf, dry_cause: str = ""):
         self.f = fields
         self.grid = grid
         self.inlet, self.edge, self.guard, self.slip = inlet, edge, guard, slip
@@ -43,6 +43,7 @@ class ChannelStages(SceneStages):
         self.has = {"slip": slip is not None, "wetting": wetting is not None,
                     "deficit": deficit is not None, "bulk_tension": bulk_tension is not None}
         self.x_stop = min(float(x_stop), 1e300)
+        self.dry_cause = dry_cause  # why the buffer can run dry, for the error
 
     @ti.func
     def pressure(self, i, rho, s, p):
@@ -98,4 +99,4 @@ class ChannelStages(SceneStages):
 
     def check(self, record) -> None:
         if record[DRY] > 0:
-            raise SolverError("the inlet buffer ran dry")
+            raise SolverError("the inlet buffer ran dry" + (f": {self.dry_cause}" if self.dry_cause else ""))

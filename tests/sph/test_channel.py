@@ -117,6 +117,52 @@ def test_lumped_model_is_the_theory(tmp_path):
     assert x**2 + 2 * l_eq * x == pytest.approx(f * b**2 * drive * run.t_s[-1] / (6e-3), rel=1e-9)
 
 
+def test_an_end_time_past_the_channels_end_stops_the_lumped_run_there(tmp_path, caplog):
+    from sph.channel.simulation import run_channel
+
+    data = _case(model="lumped", end_time="30ms", channel__length="2mm")
+    del data["end_position"]
+    out = tmp_path / "lumped.h5"
+    with caplog.at_level("WARNING", logger="sph"):
+        run_channel(parse_case(data, "case"), out)
+    assert read_run(out).x_m[-1] == pytest.approx(2e-3, rel=1e-9)
+    assert "reached the channel's end (2 mm)" in caplog.text and "before end_time = 30 ms" in caplog.text
+
+
+def test_an_sph_run_without_end_position_stops_at_the_channels_end():
+    """An end time that carries the lumped front past the channel's end (2 mm at 30 ms) sizes the
+    buffer for the channel and stops the run there; an end time short of it can only run the
+    buffer dry by outrunning the lumped front, and the error says so."""
+    from sph.channel.scene import Channel
+
+    data = _case(end_time="30ms", channel__length="2mm")
+    del data["end_position"]
+    scene = Channel.of_case(parse_case(data, "case"))
+    assert scene.x_stop == scene.x_end == pytest.approx(2e-3, abs=15e-6)  # the length, whole spacings
+    assert "where the run stops" in scene.dry_cause
+    data["end_time"] = "5ms"
+    scene = Channel.of_case(parse_case(data, "case"))
+    assert scene.x_end < scene.x_stop == pytest.approx(2e-3, abs=15e-6)
+    assert "where the lumped front is at end_time" in scene.dry_cause and "end_position" in scene.dry_cause
+    scene = Channel.of_case(parse_case(_case(), "case"))  # end_position = 4 mm of 5 mm
+    assert scene.x_stop == pytest.approx(4e-3)
+
+
+@pytest.mark.slow
+def test_tiny_run_with_an_end_time_past_the_channel_is_written_to_its_end(tmp_path, caplog):
+    from sph.channel.simulation import run_channel
+
+    data = _case(spacing="30um", end_time="0.5s", channel__length="0.6mm", channel__tube=["6cm:250um"])
+    del data["end_position"]
+    out = tmp_path / "end.h5"
+    with caplog.at_level("WARNING", logger="sph"):
+        summary = run_channel(parse_case(data, "case"), out, init=False)
+    assert summary["end_reason"] == "channel_end" and "reached the channel's end" in caplog.text
+    with h5py.File(out, "r") as f:
+        assert f.attrs["completed"] and f.attrs["end_reason"] == "channel_end"
+        assert f["trace/x_m"][-1] >= 0.6e-3 and f["trace/t_s"][-1] < 0.5
+
+
 @pytest.mark.parametrize("n, tubes", [(1.0, (Tube(0.02, 250e-6),)), (0.6, ()), (0.6, (Tube(0.01, 250e-6),))])
 def test_slice_lumped_is_the_channel_without_side_walls_of_compare(tmp_path, n, tubes):
     """sph2d is compared with f = 1: sph.channel.lumped(slice) and compare's analysis_setup agree."""
