@@ -10,8 +10,9 @@ Three x(t) curves are compared, as in thesis Tables 5.1, 5.2, 6.2 and 6.3:
 * the experiment: one or more front.csv tables (``analyze`` or ``batch`` results). A
   recording's clock starts anywhere, so each is shifted in time to pass the reference
   position x_ref (:mod:`frontrheo.groups`) when the theory does; several replicates give
-  mean ± std on a common grid. Experiments are re-analysed with the run's setup (a note
-  says where the recorded setup differs).
+  mean ± std on a common grid. Each experiment's rheology is analysed at the setup it was
+  recorded at (its summary.json, :mod:`frontrheo.compare_experiments`; the run's where it has
+  none), with a note where that differs from the run's.
 
 "A vs B" reports MSE = mean (x_A − x_B)² [mm²] and R² = 1 − Σ(x_A − x_B)²/Σ(x_A − mean x_A)²
 (A is the data, B the model), at A's times where both exist. The simulated and the
@@ -22,7 +23,6 @@ particle trace is reported: RMS and bias [px] and the estimates it would have gi
 """
 from __future__ import annotations
 
-import json
 import tempfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -32,13 +32,13 @@ import pandas as pd
 
 from . import __version__
 from .analysis import Rheology, analyze_trace, analyze_video, trace_summary
+from .compare_experiments import read_experiments, setup_notes
 from .config import Setup
-from .errors import RunFileError, SetupError
 from .fitting import fit_quality
 from .groups import estimate_stats, mean_front
 from .jsonable import records
 from .kinematics import FrontTrace
-from .runfile import RunFile, check_filling, read_run, read_video_frames
+from .runfile import RunFile, read_run, read_video_frames
 from .theory import front_position, front_time
 
 @dataclass
@@ -85,18 +85,19 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
     pairs = [_pair("sim vs theory", sim_front["x_sim_mm"], sim_front["x_theory_mm"])]
     estimates = [_estimate("theory (run.h5 fluid)", run), {"source": "sim trace", **trace_summary(sim_rh)}]
 
-    fronts = _experiments(exp, group, run, notes)
     exp_rh, exp_front, x_ref = {}, None, None
-    if fronts:
-        exp_setup = run.setup(**extra)  # the experiments' own w × b channel (not a 2-D slice's)
+    exp_setup = run.setup(**extra)  # the experiments' own w × b channel (not a 2-D slice's)
+    experiments = read_experiments(exp, group, exp_setup)
+    if experiments:
         if exp_setup != setup:
             notes.append("experiments are analysed, and compared with theory, in the run's real channel")
+        notes += setup_notes(experiments)
 
         def t_ref(x):  # when the theory's front passes x [m]
             return float(front_time(x, exp_setup.drive, *run.K_n, exp_setup.channel, exp_setup.tubes,
                                     run.x0_m, run.t0_s))
 
-        exp_front, x_ref = mean_front(list(fronts.values()), t_ref)
+        exp_front, x_ref = mean_front([e.front for e in experiments.values()], t_ref)
         if not len(exp_front):
             notes.append(f"not every experiment reaches x_ref = {x_ref:.3f} mm: no mean front to compare")
         exp_front["x_theory_mm"] = theory_front(run, exp_setup, exp_front["t_s"]) * 1e3
@@ -104,11 +105,14 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
         inside = (exp_front["t_s"] >= t[0]) & (exp_front["t_s"] <= t[-1])
         sim_at = np.interp(exp_front["t_s"][inside], t, run.x_m * 1e3)
         pairs.append(_pair("sim vs exp", sim_at, exp_front["x_mm"][inside]))
-        exp_rh = {name: analyze_trace(_trace(f), exp_setup) for name, f in fronts.items()}
+        exp_rh = {name: analyze_trace(_trace(e.front), e.setup) for name, e in experiments.items()}
         summaries = [trace_summary(rh) for rh in exp_rh.values()]
-        estimates += [{"source": f"exp {name}", **s} for name, s in zip(exp_rh, summaries)]
+        estimates += [{"source": f"exp {name}", "setup": experiments[name].setup_label, **s}
+                      for name, s in zip(exp_rh, summaries)]
         if len(summaries) > 1:
-            estimates.append({"source": "exp mean ± std", **_group_estimate(summaries)})
+            labels = {e.setup_label for e in experiments.values()}
+            estimates.append({"source": "exp mean ± std", "setup": labels.pop() if len(labels) == 1 else "mixed",
+                              **_group_estimate(summaries)})
     tracker = None
     if run.rendering is not None:
         tracker, video_summary = _tracker_check(run, setup, **extra)
@@ -165,7 +169,7 @@ ESTIMATE_COLUMNS = {"fluid": ("fluid", None), "eta_mPa_s": ("eta_Pa_s", 1e3), "e
 def _estimate_table(rows: list[dict]) -> pd.DataFrame:
     out = []
     for r in rows:
-        row = {"source": r["source"]}
+        row = {"source": r["source"], "setup": r.get("setup", "run")}
         for col, (key, factor) in ESTIMATE_COLUMNS.items():
             v = r.get(key)
             row[col] = v if factor is None or v is None else v * factor
@@ -183,75 +187,6 @@ def _group_estimate(summaries: list[dict]) -> dict:
 
 def _scale(v, factor):
     return None if v is None else v * factor
-
-
-def _experiments(paths, group: str | None, run: RunFile, notes: list[str]) -> dict[str, pd.DataFrame]:
-    """name -> front table (t_s, x_mm[, x_err_mm]) of every experimental recording given."""
-    fronts: dict[str, pd.DataFrame] = {}
-    for p in map(Path, paths):
-        for name, csv in _front_files(p, group):
-            front = _read_front(csv)
-            fronts[name if name not in fronts else str(csv)] = front
-            _check_inputs(csv.parent / "summary.json", run, notes)
-    return fronts
-
-
-def _read_front(csv: Path) -> pd.DataFrame:
-    """An experiment's front table: numeric t_s, x_mm (and x_err_mm), at least 5 rows,
-    times increasing, a front that advances."""
-    try:
-        front = pd.read_csv(csv)
-    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
-        raise SetupError(f"{csv}: not a readable CSV table ({type(exc).__name__})") from None
-    missing = {"t_s", "x_mm"} - set(front)
-    if missing:
-        raise SetupError(f"{csv}: not a front table (missing {', '.join(sorted(missing))})")
-    for col in ("t_s", "x_mm", "x_err_mm"):
-        if col in front:
-            values = pd.to_numeric(front[col], errors="coerce")
-            if not np.isfinite(values).all():
-                raise SetupError(f"{csv}: column {col} holds {int((~np.isfinite(values)).sum())} values "
-                                 "that are not finite numbers")
-            front[col] = values.astype(float)
-    if len(front) < 5:
-        raise SetupError(f"{csv}: only {len(front)} front positions")
-    if (np.diff(front["t_s"]) <= 0).any():
-        raise SetupError(f"{csv}: t_s is not increasing")
-    try:
-        check_filling(front["x_mm"].to_numpy() * 1e-3)
-    except RunFileError as exc:
-        raise SetupError(f"{csv}: {str(exc).replace('/trace/x_m', 'x_mm')}") from None
-    return front
-
-
-def _front_files(p: Path, group: str | None) -> list[tuple[str, Path]]:
-    if p.is_file() and p.suffix.lower() == ".csv":
-        return [(p.parent.name if p.name == "front.csv" else p.stem, p)]
-    if (p / "front.csv").is_file():
-        return [(p.name, p / "front.csv")]
-    if (p / "batch.csv").is_file():
-        table = pd.read_csv(p / "batch.csv", keep_default_na=False)
-        good = table[table["status"].isin(["ok", "current"])]
-        groups = sorted(set(good["group"]))
-        if group is None and len(groups) > 1:
-            raise SetupError(f"{p}: a batch of several groups ({', '.join(groups)}): choose one with --group")
-        chosen = good if group is None else good[good["group"] == group]
-        if not len(chosen):
-            raise SetupError(f"{p}: no successful recordings" + (f" in group {group!r}" if group else ""))
-        return [(r, p / res / "front.csv") for r, res in zip(chosen["recording"], chosen["result"])]
-    raise SetupError(f"{p}: not a front.csv, an analyze results folder or a batch folder")
-
-
-def _check_inputs(summary_path: Path, run: RunFile, notes: list[str]) -> None:
-    """Note experiments whose recorded setup differs from the run's."""
-    if not summary_path.is_file():
-        return
-    inputs = json.loads(summary_path.read_text()).get("inputs", {})
-    ours = {"height_um": run.height_m * 1e6, "width_mm": run.width_m * 1e3, "pressure_Pa": run.pressure_Pa}
-    diff = [f"{k} {inputs[k]:g} (run: {v:g})" for k, v in ours.items()
-            if inputs.get(k) is not None and not np.isclose(inputs[k], v, rtol=1e-6)]
-    if diff:
-        notes.append(f"{summary_path.parent.name}: recorded with {', '.join(diff)}; analysed with the run's setup")
 
 
 def _trace(front: pd.DataFrame) -> FrontTrace:
@@ -288,7 +223,7 @@ def _tracker_check(run: RunFile, setup: Setup, **extra) -> tuple[dict, dict]:
 
 def write_comparison(comp: Comparison, out: str | Path) -> Path:
     """comparison.csv (pairs), estimates.csv, sim_front.csv, sim_segments.csv, with
-    experiments exp_front.csv and exp_segments.csv (re-analysed with the run's setup),
+    experiments exp_front.csv and exp_segments.csv (each analysed at its recorded setup),
     comparison.json and compare.png; atomically."""
     from .compare_report import compare_figure
     from .output import write_json
@@ -327,9 +262,13 @@ def format_comparison(comp: Comparison, out: Path | None = None) -> str:
     for _, p in comp.pairs.iterrows():
         lines.append(f"  {p['pair']:<16} {_num(p['mse_mm2'], '.4g'):>11} {_num(p['r_squared'], '.8f'):>12} "
                      f"{p['n_points']:>7}")
-    lines.append(f"  {'estimate':<28} {'fluid':<10} {'η mPa·s':>9} {'K Pa·sⁿ':>10} {'n':>7} {'R²':>10}")
+    setups = comp.exp and (comp.estimates["setup"] != "run").any()  # a column where an experiment's differs
+    head = f"{'setup':<16} " if setups else ""
+    lines.append(f"  {'estimate':<28} {head}{'fluid':<10} {'η mPa·s':>9} "
+                 f"{'K Pa·sⁿ':>10} {'n':>7} {'R²':>10}")
     for _, e in comp.estimates.iterrows():
-        lines.append(f"  {e['source']:<28} {str(e['fluid']):<10} {_num(e['eta_mPa_s'], '.4f'):>9} "
+        at = f"{e['setup']:<16} " if setups else ""
+        lines.append(f"  {e['source']:<28} {at}{str(e['fluid']):<10} {_num(e['eta_mPa_s'], '.4f'):>9} "
                      f"{_num(e['K_Pa_sn'], '.4g'):>10} {_num(e['n'], '.4f'):>7} {_num(e['r_squared'], '.6f'):>10}")
     if comp.tracker is not None:
         tk = comp.tracker

@@ -8,7 +8,7 @@ import pytest
 
 from frontrheo.analysis import analyze_video
 from frontrheo.cli import main
-from frontrheo.compare import compare, write_comparison
+from frontrheo.compare import compare, format_comparison, write_comparison
 from frontrheo.output import write_results
 from frontrheo.runfile import Rendering, lumped_run, write_run
 from frontrheo.synthetic import Look, render_frames, synthesize
@@ -215,3 +215,49 @@ def test_a_note_says_when_the_trace_reads_as_another_fluid_than_the_runs(tmp_pat
         write_run(path, replace(run, fluid=fluid))
         notes = compare(path).notes
         assert any("reads as power-law" in n for n in notes) == noted
+
+
+def _recorded(folder, run, setup, **summary):
+    """An analyze-like results folder of ``run``'s exact front, recorded at ``setup``."""
+    folder.mkdir()
+    pd.DataFrame({"t_s": run.t_s[::5], "x_mm": run.x_m[::5] * 1e3}).to_csv(folder / "front.csv", index=False)
+    (folder / "summary.json").write_text(json.dumps({"inputs": setup.describe(), **summary}))
+    return folder
+
+
+def test_an_experiment_is_analysed_at_its_recorded_setup_and_says_so(tmp_path, lumped):
+    """A recording at 300 Pa without a tube, compared with a run at 500 Pa behind a tube: its η is
+    the liquid's (read at 300 Pa it is 1 mPa·s; at the run's 500 Pa and tube it read ~1.7)."""
+    _, path = lumped
+    recorded = lumped_run(np.linspace(0.0, 0.15, 301), 150e-6, 1e-3, 300.0, (), WATER)
+    exp = _recorded(tmp_path / "rec300", recorded, recorded.setup(),
+                    inertia_modelled=True, fluid="newtonian", eta_Pa_s=0.998e-3)
+    comp = compare(path, [exp])
+    row = comp.estimates.set_index("source").loc["exp rec300"]
+    assert row["setup"] == "recorded" and row["eta_mPa_s"] == pytest.approx(1.0, rel=1e-3)
+    note = next(n for n in comp.notes if n.startswith("rec300: recorded with"))
+    assert "ΔP 300 Pa (run: 500 Pa)" in note and "tubes none (run: 10 mm × 125 µm)" in note
+    assert any("own analyze, with the liquid's inertia, read newtonian η = 0.9980 mPa·s" in n for n in comp.notes)
+    assert "recorded" in format_comparison(comp)
+    # the same recording without its summary.json: the run's setup, said so
+    (exp / "summary.json").unlink()
+    comp = compare(path, [exp])
+    assert comp.estimates.set_index("source").loc["exp rec300", "setup"] == "run (no record)"
+    assert any("rec300: no summary.json" in n and "run's setup" in n for n in comp.notes)
+
+
+def test_an_experiment_recorded_at_the_runs_setup_has_no_setup_note(tmp_path, lumped):
+    run, path = lumped
+    comp = compare(path, [_recorded(tmp_path / "same", run, run.setup())])
+    assert comp.estimates.set_index("source").loc["exp same", "setup"] == "run"
+    assert not any("recorded with" in n for n in comp.notes)
+
+
+def test_an_unreadable_summary_beside_an_experiment_is_an_error(tmp_path, lumped, capsys):
+    run, path = lumped
+    exp = _recorded(tmp_path / "bad", run, run.setup())
+    (exp / "summary.json").write_text("{not json")
+    assert main(["compare", "--sim", str(path), "--exp", str(exp), "-o", str(tmp_path / "c"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "summary.json: not a readable analyze summary" in err and "\n" not in err
+    assert not (tmp_path / "c").exists()
