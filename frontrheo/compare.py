@@ -114,7 +114,10 @@ def compare(sim: str | Path, exp: list[str | Path] = (), group: str | None = Non
             estimates.append({"source": "exp mean ± std", "setup": labels.pop() if len(labels) == 1 else "mixed",
                               **_group_estimate(summaries)})
     tracker = None
-    if run.rendering is not None:
+    if run.rendering is not None and run.rendering.path is not None and not run.rendering.path.exists():
+        notes.append(f"the rendered video run.h5 names ({run.rendering.path}) is not found: the image pipeline's "
+                     "rows (sim video, its error against the trace) are left out")
+    elif run.rendering is not None:
         tracker, video_summary = _tracker_check(run, setup, **extra)
         estimates.append({"source": "sim video (image pipeline)", **video_summary})
     return Comparison(run, setup, sim_rh, sim_front, exp_rh, exp_front, x_ref,

@@ -261,3 +261,16 @@ def test_an_unreadable_summary_beside_an_experiment_is_an_error(tmp_path, lumped
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "summary.json: not a readable analyze summary" in err and "\n" not in err
     assert not (tmp_path / "c").exists()
+
+
+def test_a_run_whose_rendered_video_is_gone_is_compared_without_it(tmp_path, lumped, capsys):
+    run, _ = lumped
+    path = write_run(tmp_path / "run.h5", replace(run, rendering=Rendering(FPS, "run.avi", 0.0, LOOK.inlet_offset)))
+    out = tmp_path / "cmp"
+    assert main(["compare", "--sim", str(path), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "sim vs theory" in printed and "sim video" not in printed
+    assert f"the rendered video run.h5 names ({tmp_path / 'run.avi'}) is not found" in printed
+    estimates = pd.read_csv(out / "estimates.csv")
+    assert list(estimates["source"]) == ["theory (run.h5 fluid)", "sim trace"]
+    assert json.loads((out / "comparison.json").read_text())["tracker"] is None
