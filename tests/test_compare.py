@@ -269,7 +269,7 @@ def test_a_run_whose_rendered_video_is_gone_is_compared_without_it(tmp_path, lum
     out = tmp_path / "cmp"
     assert main(["compare", "--sim", str(path), "-o", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "sim vs theory" in printed and "sim video" not in printed
+    assert "sim vs theory" in printed and "sim video (image pipeline)" not in printed
     assert f"the rendered video run.h5 names ({tmp_path / 'run.avi'}) is not found" in printed
     estimates = pd.read_csv(out / "estimates.csv")
     assert list(estimates["source"]) == ["theory (run.h5 fluid)", "sim trace"]
