@@ -11,13 +11,15 @@ are kept in :attr:`Simulation.parameters` and written to the output file.
 """
 import logging
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 from . import calibration
 from .case import Case
 from .diagnostics import Diagnostics
+from .materials import epsilon_unit
 from .pair_potential import CUTOFF_RATIO, cohesive_pressure, sigma_for_support
 from .particles import ParticleType
+from .scenes.base import scene_attributes
 from .scenes.registry import SCENES
 from .solver import Solver, SolverConfig
 from .surface_force import MAX_CURVATURE
@@ -179,15 +181,14 @@ class Simulation(TimeLoop):
             "scene": case.scene, "dimension": case.dimension, "spacing_m": case.spacing,
             "smoothing_length_m": config.h, "sound_speed_m_per_s": c0,
             "surface_force": case.solver.surface_force,
-            "epsilon": epsilon, "sigma_m": sigma, "cohesive_pressure_Pa": cohesion, "cutoff_m": CUTOFF_RATIO * sigma,
+            f"epsilon_{epsilon_unit(case.dimension)}": epsilon, "sigma_m": sigma, "cohesive_pressure_Pa": cohesion, "cutoff_m": CUTOFF_RATIO * sigma,
             "surface_tension_target_N_per_m": gamma, "calibration_K": k,
             "csf_K": csf_constants[0], "csf_inset_over_spacing": csf_constants[1],
             "calibration_source": source, "n_fluid": particles.count(ParticleType.FLUID),
             "n_wall": particles.count(ParticleType.WALL), "end_time_s": case.end_time,
             "precision": case.solver.precision,
             "gradient_correction": case.solver.gradient_correction,
-            **{f"fluid_{key}": (math.nan if v is None else v) for key, v in asdict(fluid).items()},
-            **{f"scene_{key}": v for key, v in asdict(case.scene_params).items()},
+            **fluid.attributes(case.dimension), **scene_attributes(case.scene_params),
         }
         log.info("%s %dD: %d fluid + %d wall particles, ds = %.3g m, c0 = %.3g m/s, "
                  "eps = %.4g (%s)", case.scene, case.dimension, self.parameters["n_fluid"],

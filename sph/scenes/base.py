@@ -1,7 +1,7 @@
 """The scene interface: a scene builds the particles, the box, the body force, and may add
 per-step boundary kernels and its own diagnostics to a solver."""
 import math
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -24,6 +24,13 @@ class Domain:
     periodic: tuple
     region_lower: tuple
     region_upper: tuple
+
+
+def scene_attributes(params) -> dict:
+    """A scene's case keys as run.h5 attributes: ``scene_<key>_<unit>`` with the unit its
+    ``Params`` class gives (``UNITS``), ``scene_<key>`` for a dimensionless key or a name."""
+    units = getattr(params, "UNITS", {})
+    return {f"scene_{k}_{units[k]}" if k in units else f"scene_{k}": v for k, v in asdict(params).items()}
 
 
 class Scene:

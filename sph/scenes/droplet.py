@@ -37,6 +37,7 @@ Diagnostics (one row per call):
 """
 import math
 from dataclasses import dataclass, replace
+from typing import ClassVar
 from functools import cached_property
 from pathlib import Path
 
@@ -49,6 +50,9 @@ from .base import Domain, Scene, capillary_velocity
 
 @dataclass(frozen=True)
 class DropletParams:
+    #: the unit of each dimensional key, for the run file's attribute names (sph.scenes.base.scene_attributes)
+    UNITS: ClassVar[dict[str, str]] = {"size": "m", "mode2_velocity": "m_per_s"}
+
     size: float
     shape: str = "box"
     mode2_amplitude: float = 0.0

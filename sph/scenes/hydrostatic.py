@@ -7,6 +7,7 @@ Keys ([hydrostatic] table):
     gravity = 9.81    g [m/s²], acting along −y (2D) or −z (3D)
 """
 from dataclasses import dataclass
+from typing import ClassVar
 
 from ..particles import ParticleSet
 from .base import WALL_LAYERS, Domain, Scene
@@ -14,6 +15,8 @@ from .base import WALL_LAYERS, Domain, Scene
 
 @dataclass(frozen=True)
 class HydrostaticParams:
+    UNITS: ClassVar[dict[str, str]] = {"height": "m", "width": "m", "gravity": "m_per_s2"}  # (scene_attributes)
+
     height: float
     width: float
     gravity: float = 9.81

@@ -11,6 +11,7 @@ Keys ([poiseuille] table):
 """
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -22,6 +23,8 @@ SERIES_TERMS = 200
 
 @dataclass(frozen=True)
 class PoiseuilleParams:
+    UNITS: ClassVar[dict[str, str]] = {"gap": "m", "body_force": "m_per_s2", "length": "m"}  # (scene_attributes)
+
     gap: float
     body_force: float
     length: float = 0.0
