@@ -162,11 +162,15 @@ def _estimate(source: str, run: RunFile) -> dict:
             "K_Pa_sn": K, "n": n}
 
 
-#: estimate table column -> (summary key, factor)
+#: estimate table column -> (summary key, factor); eta_mPa_s is the Newtonian fit's η of every row,
+#: eta_ref_mPa_s (with gamma_ref_1_s) the η a power-law row states, τ_ref/γ̇_ref (analyze's "η =")
 ESTIMATE_COLUMNS = {"fluid": ("fluid", None), "eta_mPa_s": ("eta_Pa_s", 1e3), "eta_std_mPa_s": ("eta_std_mPa_s", 1.0),
                     "K_Pa_sn": ("K_Pa_sn", 1.0), "K_std_Pa_sn": ("K_std_Pa_sn", 1.0), "n": ("n", 1.0),
                     "n_std": ("n_std", 1.0), "r_squared": ("r_squared", 1.0), "mse_mm2": ("mse_mm2", 1.0),
-                    "eta_segments_mPa_s": ("eta_segments_mean_Pa_s", 1e3)}
+                    "eta_segments_mPa_s": ("eta_segments_mean_Pa_s", 1e3),
+                    "eta_ref_mPa_s": ("eta_ref_Pa_s", 1e3), "gamma_ref_1_s": ("gamma_ref_1_s", 1.0)}
+#: the columns of a power law's own η, left empty in a row read as Newtonian
+POWER_LAW_ONLY = ("eta_ref_mPa_s", "gamma_ref_1_s")
 
 
 def _estimate_table(rows: list[dict]) -> pd.DataFrame:
@@ -174,7 +178,7 @@ def _estimate_table(rows: list[dict]) -> pd.DataFrame:
     for r in rows:
         row = {"source": r["source"], "setup": r.get("setup", "run")}
         for col, (key, factor) in ESTIMATE_COLUMNS.items():
-            v = r.get(key)
+            v = r.get(key) if col not in POWER_LAW_ONLY or r.get("fluid") == "power-law" else None
             row[col] = v if factor is None or v is None else v * factor
         out.append(row)
     return pd.DataFrame(out)
@@ -267,12 +271,17 @@ def format_comparison(comp: Comparison, out: Path | None = None) -> str:
                      f"{p['n_points']:>7}")
     setups = comp.exp and (comp.estimates["setup"] != "run").any()  # a column where an experiment's differs
     head = f"{'setup':<16} " if setups else ""
-    lines.append(f"  {'estimate':<28} {head}{'fluid':<10} {'η mPa·s':>9} "
-                 f"{'K Pa·sⁿ':>10} {'n':>7} {'R²':>10}")
+    power_law = (comp.estimates["fluid"] == "power-law").any()
+    ref_head = f" {'η(γ̇_ref) mPa·s':>15} {'γ̇_ref 1/s':>10}" if power_law else ""
+    lines.append(f"  {'estimate':<28} {head}{'fluid':<10} {'η_N mPa·s':>9} "
+                 f"{'K Pa·sⁿ':>10} {'n':>7}{ref_head} {'R²':>10}")
     for _, e in comp.estimates.iterrows():
         at = f"{e['setup']:<16} " if setups else ""
+        ref = f" {_num(e['eta_ref_mPa_s'], '.4f'):>15} {_num(e['gamma_ref_1_s'], '.4g'):>10}" if power_law else ""
         lines.append(f"  {e['source']:<28} {at}{str(e['fluid']):<10} {_num(e['eta_mPa_s'], '.4f'):>9} "
-                     f"{_num(e['K_Pa_sn'], '.4g'):>10} {_num(e['n'], '.4f'):>7} {_num(e['r_squared'], '.6f'):>10}")
+                     f"{_num(e['K_Pa_sn'], '.4g'):>10} {_num(e['n'], '.4f'):>7}{ref} {_num(e['r_squared'], '.6f'):>10}")
+    lines.append("  (η_N: the Newtonian fit's η" + ("; η(γ̇_ref) = τ_ref/γ̇_ref: a power law's η at its reference "
+                 "shear rate, the η that analyze states for it)" if power_law else ")"))
     if comp.tracker is not None:
         tk = comp.tracker
         lines.append(f"  image pipeline on the rendered video: RMS {tk['rms_px']:.3f} px, bias {tk['bias_px']:+.3f} px, "

@@ -274,3 +274,29 @@ def test_a_run_whose_rendered_video_is_gone_is_compared_without_it(tmp_path, lum
     estimates = pd.read_csv(out / "estimates.csv")
     assert list(estimates["source"]) == ["theory (run.h5 fluid)", "sim trace"]
     assert json.loads((out / "comparison.json").read_text())["tracker"] is None
+
+
+def test_a_power_law_rows_eta_is_labelled_and_given_at_its_reference_shear_rate(tmp_path):
+    """analyze states a power law's η at γ̇_ref; compare's table gives the same number under that
+    name, beside the Newtonian fit's η_N, which a Newtonian row alone has."""
+    from frontrheo.analysis import analyze_trace, trace_summary
+
+    xanthan = {"model": "power-law", "K_Pa_sn": 0.1, "n": 0.6}
+    run = lumped_run(np.linspace(0.0, 0.5, 401), 300e-6, 1e-3, 500.0, (Tube(0.01, 250e-6),), xanthan)
+    comp = compare(write_run(tmp_path / "xanthan.h5", run))
+    sim = comp.estimates.set_index("source").loc["sim trace"]
+    own = trace_summary(analyze_trace(run.trace(), run.setup()))
+    assert sim["eta_ref_mPa_s"] == pytest.approx(own["eta_ref_Pa_s"] * 1e3, rel=1e-9)
+    assert sim["gamma_ref_1_s"] == pytest.approx(own["gamma_ref_1_s"], rel=1e-9)
+    assert sim["eta_mPa_s"] == pytest.approx(own["eta_Pa_s"] * 1e3, rel=1e-9) != pytest.approx(sim["eta_ref_mPa_s"])
+    table = format_comparison(comp)
+    assert "η(γ̇_ref) mPa·s" in table and "η_N: the Newtonian fit's η" in table
+    assert f"{sim['eta_ref_mPa_s']:.4f}" in table
+
+
+def test_a_newtonian_row_has_no_reference_shear_rate(lumped):
+    _, path = lumped
+    comp = compare(path)
+    sim = comp.estimates.set_index("source").loc["sim trace"]
+    assert sim["fluid"] == "newtonian" and pd.isna(sim["eta_ref_mPa_s"]) and pd.isna(sim["gamma_ref_1_s"])
+    assert "η(γ̇_ref)" not in format_comparison(comp)
