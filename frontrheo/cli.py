@@ -42,7 +42,7 @@ def add_setup_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--fluid", choices=["auto", "newtonian", "power-law"], help="fluid model (default: decide from the data)")
     g.add_argument("--temperature", help="the liquid's temperature, e.g. 22C±0.5K: η is reported at it, and its "
                                          "tolerance enters the uncertainty budget")
-    g.add_argument("--viscosity-tc", metavar="COEFF", help="the fluid's d ln η/dT, e.g. --viscosity-tc=-2%%/K "
+    g.add_argument("--viscosity-tc", metavar="COEFF", help="the fluid's d ln η/dT, e.g. --viscosity-tc -2%%/K "
                                                           "(default: water's at --temperature)")
     g.add_argument("--density", help="the liquid's density, e.g. 1200kg/m^3, for its inertia and the entrance "
                                      "losses (default: water's at --temperature)")

@@ -262,8 +262,9 @@ def parse_values(values: Mapping[str, Any], source: Path | None = None) -> dict[
     """Raw key → text values (flags, sidecar, manifest row) → :class:`Setup` arguments.
 
     Keys may use ``-`` or ``_``; ``None`` values are ignored; an unknown key or a value
-    that does not parse is an error naming the key: as the file ``source`` spells it
-    (``water.toml: side_walls: …``), or without one as a flag (``side-walls: …``).
+    that does not parse, or a quantity outside its range (:data:`RANGES`), is an error naming
+    the key and the value as given: as the file ``source`` spells it (``water.toml: side_walls:
+    …``), or without one as a flag (``--segment: 0mm must be positive``).
     """
     kwargs: dict[str, Any] = {}
     tolerances: dict[str, float] = {}
@@ -276,14 +277,26 @@ def parse_values(values: Mapping[str, Any], source: Path | None = None) -> dict[
             raise SetupError(f"{where}unknown setup key {raw_key!r} (known: {', '.join(KEYS)})")
         try:
             kwargs[key] = _parse_value(key, value, tolerances)
+            if key in RANGES:
+                _check_given(key, value, kwargs[key])
         except (SetupError, UnitError) as exc:
-            name = raw_key if source is not None else raw_key.replace("_", "-")
+            name = raw_key if source is not None else f"--{raw_key.replace('_', '-')}"
             raise type(exc)(f"{where}{name}: {exc}") from None
     if "tube" in kwargs:
         kwargs["tubes"] = kwargs.pop("tube")
     if tolerances:
         kwargs["tolerances"] = tolerances
     return kwargs
+
+
+def _check_given(key: str, text: Any, value: float) -> None:
+    """Refuse a parsed quantity outside its range (:data:`RANGES`), naming the value as given."""
+    lo, hi, unit, k = RANGES[key]
+    if not math.isfinite(value) or lo <= value <= hi:
+        return
+    if lo > 0 >= value:
+        raise SetupError(f"{text} must be positive")
+    raise SetupError(f"{text} is outside the range frontrheo accepts ({lo * k:g}–{hi * k:g} {unit})")
 
 
 def _parse_value(key: str, value: Any, tolerances: dict[str, float]) -> Any:

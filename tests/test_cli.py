@@ -88,7 +88,7 @@ def bad_inputs(tmp_path_factory):
     ("dry.avi", ["--height", "150"], "no unit"),
     ("dry.avi", ["--height", "150Pa"], "dimension"),
     ("dry.avi", ["--height=-150um"], "positive"),
-    ("dry.avi", ["--height", "-150um"], "expected one argument"),
+    ("dry.avi", ["--height", "-150um"], "--height: -150um must be positive"),  # a value, not a flag
     ("dry.avi", ["--height", "150um", "--tube", "5cm"], "LENGTH:RADIUS"),
 ])
 @pytest.mark.slow
@@ -120,3 +120,36 @@ def test_a_reader_that_stops_reading_ends_the_command_quietly(tmp_path):
     proc.stdout.close()  # the reader gone before the first line
     err = proc.stderr.read()
     assert proc.wait(timeout=300) == 141 and "error" not in err and "Exception" not in err, err
+
+
+@pytest.mark.parametrize("argv, key, value", [
+    (["--inlet-offset", "-1mm"], "inlet_offset", "-1mm"), (["--scale", "-200px/mm"], "scale", "-200px/mm"),
+    (["--inlet-offset", "-.5mm"], "inlet_offset", "-.5mm"), (["--viscosity-tc", "-2%/K"], "viscosity_tc", "-2%/K"),
+])
+def test_a_value_starting_with_minus_and_a_digit_is_the_options_value(argv, key, value):
+    from frontrheo.cli import build_parser
+
+    args = build_parser().parse_args(["analyze", "rec.avi", "--height", "150um", *argv])
+    assert getattr(args, key) == value and args.video == "rec.avi"
+
+
+def test_a_flag_is_still_a_flag_after_a_value_taking_option(capsys):
+    from frontrheo.cli import build_parser
+
+    with pytest.raises(SystemExit) as stop:
+        build_parser().parse_args(["analyze", "rec.avi", "--height", "--quiet"])
+    assert stop.value.code == 2 and "--height: expected one argument" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flags, message", [
+    ({"segment": "0mm"}, "--segment: 0mm must be positive"),
+    ({"fps": "-5"}, "--fps: -5 must be positive"),
+    ({"height": "5cm"}, "--height: 5cm is outside the range frontrheo accepts"),
+])
+def test_an_out_of_range_flag_names_the_flag_and_the_value_as_typed(flags, message):
+    from frontrheo.config import parse_values
+    from frontrheo.errors import SetupError
+
+    with pytest.raises(SetupError) as err:
+        parse_values(flags)
+    assert str(err.value).startswith(message)

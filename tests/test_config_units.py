@@ -91,12 +91,12 @@ def test_tolerances_are_standard_uncertainties_in_si():
 
 
 @pytest.mark.parametrize("values, words", [
-    ({"height": "150um", "contact_angle": "1000deg", "surface_tension": "72mN/m"}, "contact angle"),
+    ({"height": "150um", "contact_angle": "1000deg", "surface_tension": "72mN/m"}, "--contact-angle: 1000deg is outside"),
     ({"height": "150um", "fps": "1e20"}, "fps"), ({"height": "150um", "fps": "1e-300"}, "fps"),
     ({"height": "1e308um"}, "height"), ({"height": "150um", "pressure": "1e300Pa"}, "pressure"),
     ({"height": "150um", "scale": "1e-9px/mm"}, "scale"), ({"height": "150um", "segment": "1nm"}, "segment"),
     ({"height": "150um", "tube": "5km:125um"}, "tube length"), ({"height": "150um", "width": "5km"}, "width"),
-    ({"height": "150um", "surface_tension": "5N/m", "contact_angle": "30deg"}, "surface tension")])
+    ({"height": "150um", "surface_tension": "5N/m", "contact_angle": "30deg"}, "--surface-tension: 5N/m is outside")])
 def test_every_quantity_has_a_physical_range(values, words):
     with pytest.raises(SetupError, match=words):
         build_setup(values)
@@ -145,7 +145,7 @@ def test_an_error_names_the_sidecar_it_comes_from_and_a_flag_replaces_a_bad_side
     sidecar_path(video).write_text("height = '300'\nwidth = '1mm'\n")
     with pytest.raises(UnitError, match=r"rec\.toml: height: length '300' has no unit"):
         resolve_setup(video, {})
-    with pytest.raises(UnitError, match=r"^width: "):  # a flag's error names the flag, not the file
+    with pytest.raises(UnitError, match=r"^--width: "):  # a flag's error names the flag, not the file
         resolve_setup(video, {"height": "300um", "width": "1"})
     assert resolve_setup(video, {"height": "300um"}).height == pytest.approx(300e-6)
 
