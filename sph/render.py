@@ -85,6 +85,9 @@ def render_run(run_path: str | Path, video_path: str | Path, px_per_m: float = 2
     """
     run_path, video_path = Path(run_path), Path(video_path)
     run = read_run(run_path)
+    if not run.extra.get("completed", True):  # an sph run that stopped (a lumped run has no such attribute)
+        raise InputError(f"{run_path}: the run did not complete (completed = false): its trace stops where the run "
+                         "did; rerun the case, or render a run that completed")
     sidecar = sidecar_path(video_path)
     check_outputs(run_path, video_path, sidecar)
     stored = particle_frames(run_path, run)

@@ -73,6 +73,7 @@ def _one_line(result, message):
     (["--size", "100000x100000"], "each side must be 16-8192 px"),
     (["--size", "8000x8000", "--scale", "1000px/mm", "--fps", "1000"], "a video may hold; lower --fps or --size"),
     (["--inlet-offset=-1mm"], "--inlet-offset -1 mm must be ≥ 0"),
+    (["--inlet-offset", "-1mm"], "--inlet-offset -1 mm must be ≥ 0"),  # a value, not a flag
     (["--inlet-offset", "1m"], "the front is in view (1000-1004 mm from the inlet) in 0 frames"),
     (["--inlet-offset", "9mm"], "frames, and its analysis needs at least 5: change --inlet-offset"),
 ])
@@ -199,3 +200,17 @@ def test_a_slice_sidecar_reads_back_as_the_setup_compare_analyses_it_with(tmp_pa
     back = build_setup(tomllib.loads(sidecar_text(run, r, "run.h5")))
     expected = analysis_setup(run, fps=r.fps, inlet_offset=r.inlet_offset_m, scale=r.px_per_m)
     assert back == expected and not back.side_walls and back.density == 998.0 and back.front_model == "auto"
+
+
+def test_a_run_that_did_not_complete_is_not_rendered(tmp_path, capsys):
+    import h5py
+
+    run = _lumped(tmp_path)
+    with h5py.File(run, "a") as f:
+        f.attrs["completed"] = False  # as an sph run's file is until it completes
+    video = tmp_path / "run.avi"
+    _one_line(_render(capsys, run, "-o", video, "--quiet"), "the run did not complete (completed = false)")
+    assert not video.exists() and not (tmp_path / "run.toml").exists()
+    with h5py.File(run, "a") as f:
+        f.attrs["completed"] = True
+    assert _render(capsys, run, "-o", video, "--quiet")[0] == 0 and video.exists()
