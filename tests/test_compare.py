@@ -8,7 +8,7 @@ import pytest
 
 from frontrheo.analysis import analyze_video
 from frontrheo.cli import main
-from frontrheo.compare import compare, write_comparison
+from frontrheo.compare import compare, format_comparison, write_comparison
 from frontrheo.output import write_results
 from frontrheo.runfile import Rendering, lumped_run, write_run
 from frontrheo.synthetic import Look, render_frames, synthesize
@@ -215,3 +215,88 @@ def test_a_note_says_when_the_trace_reads_as_another_fluid_than_the_runs(tmp_pat
         write_run(path, replace(run, fluid=fluid))
         notes = compare(path).notes
         assert any("reads as power-law" in n for n in notes) == noted
+
+
+def _recorded(folder, run, setup, **summary):
+    """An analyze-like results folder of ``run``'s exact front, recorded at ``setup``."""
+    folder.mkdir()
+    pd.DataFrame({"t_s": run.t_s[::5], "x_mm": run.x_m[::5] * 1e3}).to_csv(folder / "front.csv", index=False)
+    (folder / "summary.json").write_text(json.dumps({"inputs": setup.describe(), **summary}))
+    return folder
+
+
+def test_an_experiment_is_analysed_at_its_recorded_setup_and_says_so(tmp_path, lumped):
+    """A recording at 300 Pa without a tube, compared with a run at 500 Pa behind a tube: its η is
+    the liquid's (read at 300 Pa it is 1 mPa·s; at the run's 500 Pa and tube it read ~1.7)."""
+    _, path = lumped
+    recorded = lumped_run(np.linspace(0.0, 0.15, 301), 150e-6, 1e-3, 300.0, (), WATER)
+    exp = _recorded(tmp_path / "rec300", recorded, recorded.setup(),
+                    inertia_modelled=True, fluid="newtonian", eta_Pa_s=0.998e-3)
+    comp = compare(path, [exp])
+    row = comp.estimates.set_index("source").loc["exp rec300"]
+    assert row["setup"] == "recorded" and row["eta_mPa_s"] == pytest.approx(1.0, rel=1e-3)
+    note = next(n for n in comp.notes if n.startswith("rec300: recorded with"))
+    assert "ΔP 300 Pa (run: 500 Pa)" in note and "tubes none (run: 10 mm × 125 µm)" in note
+    assert any("own analyze, with the liquid's inertia, read newtonian η = 0.9980 mPa·s" in n for n in comp.notes)
+    assert "recorded" in format_comparison(comp)
+    # the same recording without its summary.json: the run's setup, said so
+    (exp / "summary.json").unlink()
+    comp = compare(path, [exp])
+    assert comp.estimates.set_index("source").loc["exp rec300", "setup"] == "run (no record)"
+    assert any("rec300: no summary.json" in n and "run's setup" in n for n in comp.notes)
+
+
+def test_an_experiment_recorded_at_the_runs_setup_has_no_setup_note(tmp_path, lumped):
+    run, path = lumped
+    comp = compare(path, [_recorded(tmp_path / "same", run, run.setup())])
+    assert comp.estimates.set_index("source").loc["exp same", "setup"] == "run"
+    assert not any("recorded with" in n for n in comp.notes)
+
+
+def test_an_unreadable_summary_beside_an_experiment_is_an_error(tmp_path, lumped, capsys):
+    run, path = lumped
+    exp = _recorded(tmp_path / "bad", run, run.setup())
+    (exp / "summary.json").write_text("{not json")
+    assert main(["compare", "--sim", str(path), "--exp", str(exp), "-o", str(tmp_path / "c"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "summary.json: not a readable analyze summary" in err and "\n" not in err
+    assert not (tmp_path / "c").exists()
+
+
+def test_a_run_whose_rendered_video_is_gone_is_compared_without_it(tmp_path, lumped, capsys):
+    run, _ = lumped
+    path = write_run(tmp_path / "run.h5", replace(run, rendering=Rendering(FPS, "run.avi", 0.0, LOOK.inlet_offset)))
+    out = tmp_path / "cmp"
+    assert main(["compare", "--sim", str(path), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "sim vs theory" in printed and "sim video (image pipeline)" not in printed
+    assert f"the rendered video run.h5 names ({tmp_path / 'run.avi'}) is not found" in printed
+    estimates = pd.read_csv(out / "estimates.csv")
+    assert list(estimates["source"]) == ["theory (run.h5 fluid)", "sim trace"]
+    assert json.loads((out / "comparison.json").read_text())["tracker"] is None
+
+
+def test_a_power_law_rows_eta_is_labelled_and_given_at_its_reference_shear_rate(tmp_path):
+    """analyze states a power law's η at γ̇_ref; compare's table gives the same number under that
+    name, beside the Newtonian fit's η_N, which a Newtonian row alone has."""
+    from frontrheo.analysis import analyze_trace, trace_summary
+
+    xanthan = {"model": "power-law", "K_Pa_sn": 0.1, "n": 0.6}
+    run = lumped_run(np.linspace(0.0, 0.5, 401), 300e-6, 1e-3, 500.0, (Tube(0.01, 250e-6),), xanthan)
+    comp = compare(write_run(tmp_path / "xanthan.h5", run))
+    sim = comp.estimates.set_index("source").loc["sim trace"]
+    own = trace_summary(analyze_trace(run.trace(), run.setup()))
+    assert sim["eta_ref_mPa_s"] == pytest.approx(own["eta_ref_Pa_s"] * 1e3, rel=1e-9)
+    assert sim["gamma_ref_1_s"] == pytest.approx(own["gamma_ref_1_s"], rel=1e-9)
+    assert sim["eta_mPa_s"] == pytest.approx(own["eta_Pa_s"] * 1e3, rel=1e-9) != pytest.approx(sim["eta_ref_mPa_s"])
+    table = format_comparison(comp)
+    assert "η(γ̇_ref) mPa·s" in table and "η_N: the Newtonian fit's η" in table
+    assert f"{sim['eta_ref_mPa_s']:.4f}" in table
+
+
+def test_a_newtonian_row_has_no_reference_shear_rate(lumped):
+    _, path = lumped
+    comp = compare(path)
+    sim = comp.estimates.set_index("source").loc["sim trace"]
+    assert sim["fluid"] == "newtonian" and pd.isna(sim["eta_ref_mPa_s"]) and pd.isna(sim["gamma_ref_1_s"])
+    assert "η(γ̇_ref)" not in format_comparison(comp)
