@@ -90,7 +90,7 @@ def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float =
     return ChannelBand(top_mid, bottom_mid, rows, True, tilt, strength, start, stop)
 
 
-def _walls_extent(image: np.ndarray, top: "_Wall", bot: "_Wall", reach: int = 6) -> tuple[float, float]:
+def _walls_extent(image: np.ndarray, top: _Wall, bot: _Wall, reach: int = 6) -> tuple[float, float]:
     """The first and last column where both walls show, to a pixel: per column, each wall's
     grey-level range within ``reach`` rows of its line (smoothed over 5 columns) over its
     median where the blocks found the wall, the smaller of the two; the run above ½ around the
@@ -117,9 +117,9 @@ def _walls_extent(image: np.ndarray, top: "_Wall", bot: "_Wall", reach: int = 6)
 
 
 def _end(shown: np.ndarray, i: int, inward: int) -> float:
-    """Where the wall run near column ``i`` (the run continuing towards ``inward``) begins:
-    the crossing, interpolated between columns, of the level halfway between the medians 3–10
-    columns on either side; the boundary between two columns is at their mean."""
+    """Where the wall run near column ``i`` ends on the side away from ``inward`` (the run
+    continues towards it): the crossing, interpolated between columns, of the level halfway
+    between the medians 3–10 columns on either side (the boundary of two columns at their mean)."""
     n = len(shown)
     steps = np.arange(3, 11)
     level = 0.5 * (np.median(shown[np.clip(i + inward * steps, 0, n - 1)]) +
