@@ -56,7 +56,7 @@ def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float =
     Without two clear walls the whole frame is the band and ``found`` is False.
     """
     h, w = image.shape
-    edge = _wall_signal(image)
+    edge = wall_signal(image)
     noise = np.median(edge) + 1e-9
     sep = max(min_frac * h, 12)
     mid = 0.5 * (w - 1)
@@ -135,16 +135,17 @@ def _end(shown: np.ndarray, i: int, inward: int) -> float:
     return float(i - inward + inward * np.clip(frac, 0.0, 1.0))
 
 
-#: the slopes (rows per column) at which :func:`_wall_signal` looks for the walls: tilts of up
-#: to 8° either way, in steps that smear a wall by at most 0.13 px per 30 columns
-SLOPES = np.tan(np.radians(np.arange(-8.0, 8.01, 0.25)))
+#: the tilts [°] at which :func:`wall_signal` looks for the walls: up to 8° either way in steps
+#: of 2°, then in steps of 0.25° (a wall smeared by at most 0.13 px per 30 columns) within 1°
+#: of the best
+COARSE_TILTS, FINE_TILTS = np.arange(-8.0, 8.01, 2.0), np.arange(-1.0, 1.01, 0.25)
 
 
-def _wall_signal(image: np.ndarray, block: int = 40) -> np.ndarray:
+def wall_signal(image: np.ndarray, block: int = 40) -> np.ndarray:
     """Per row of the image's middle column, the edge signal of lines along the walls: the
     row profile's gradient, smoothed so that both flanks of a thin wall line merge into one
-    peak, of the image averaged along the slope (:data:`SLOPES`) at which the signal is
-    strongest. A wall tilted by θ smears over w tan θ rows of the plain row profile (70 rows
+    peak, of the image averaged along the tilt (:data:`COARSE_TILTS`, then :data:`FINE_TILTS`)
+    at which the signal is strongest. A wall tilted by θ smears over w tan θ rows of the plain row profile (70 rows
     at 5° across 800 px), far beyond its own width: averaged along its own slope it stays
     sharp. Straight rows (the plain profile) win unless a slope is stronger."""
     h, w = image.shape
@@ -158,13 +159,20 @@ def _wall_signal(image: np.ndarray, block: int = 40) -> np.ndarray:
         return plain
     offsets = starts + 0.5 * (min(block, w) - 1) - 0.5 * (w - 1)
     blocks = np.stack([image[:, s:s + block].astype(np.float64).mean(axis=1) for s in starts])  # blocks × rows
-    at = np.clip(np.arange(h)[None, None, :] + (SLOPES[:, None] * offsets[None, :])[:, :, None], 0, h - 1)
-    lo = np.minimum(at.astype(int), h - 2)
-    frac = at - lo
-    picked = np.take_along_axis(blocks[None], lo, axis=2) * (1 - frac) + np.take_along_axis(blocks[None], lo + 1, axis=2) * frac
-    sloped = signal(picked.mean(axis=1))  # slopes × rows
-    best = int(np.argmax(sloped.max(axis=1)))
-    return sloped[best] if sloped[best].max() > plain.max() else plain
+
+    def along(tilts):  # the signals of the image averaged along each tilt, tilts × rows
+        at = np.clip(np.arange(h)[None, None, :] + (np.tan(np.radians(tilts))[:, None] * offsets[None, :])[:, :, None],
+                     0, h - 1)
+        lo = np.minimum(at.astype(int), h - 2)
+        frac = at - lo
+        picked = np.take_along_axis(blocks[None], lo, axis=2) * (1 - frac) + np.take_along_axis(blocks[None], lo + 1, axis=2) * frac
+        return signal(picked.mean(axis=1))
+
+    coarse = along(COARSE_TILTS)
+    tilts = COARSE_TILTS[int(np.argmax(coarse.max(axis=1)))] + FINE_TILTS
+    fine = along(tilts)
+    best = fine[int(np.argmax(fine.max(axis=1)))]
+    return best if best.max() > plain.max() else plain
 
 
 @dataclass(frozen=True)

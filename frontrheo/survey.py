@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from .calibration import ChannelBand, find_channel
+from .calibration import ChannelBand, find_channel, wall_signal
 from .illumination import GainPlane
 from .view import View
 from .warmup import dry_mean, wetted
@@ -112,11 +112,14 @@ def _other_channels(bg: np.ndarray, band: ChannelBand) -> list[tuple[int, int]]:
     least half as strong: a chip with several channels in view."""
     if not band.found:
         return []
+    signal = wall_signal(bg)
+    weaker = min(signal[int(np.clip(round(r), 0, len(signal) - 1))] for r in (band.top, band.bottom))
     out = []
     for lo, hi in ((0, int(band.top) - 2), (int(np.ceil(band.bottom)) + 3, bg.shape[0])):
-        if hi - lo < MIN_ROWS:
-            continue
-        other = find_channel(np.ascontiguousarray(bg[lo:hi]))
+        strip = np.ascontiguousarray(bg[lo:hi])
+        if hi - lo < MIN_ROWS or wall_signal(strip).max() < 0.5 * weaker:
+            continue  # nothing there as strong as half the weaker wall: no walls to follow
+        other = find_channel(strip)
         if other.found and other.strength >= 0.5 * band.strength:
             out.append((other.rows.start + lo, other.rows.stop + lo))
     return out
@@ -156,6 +159,9 @@ def _dry_background(images: list[np.ndarray], sign: float) -> np.ndarray:
     """The warm-up's mean over each pixel's dry frames (:mod:`frontrheo.warmup`: a front
     moving in the warm-up is not smeared into it)."""
     images = [np.asarray(i, np.float32) for i in images]
+    first, last = changes(images[0], [images[0], images[-1]], sign)
+    if not wetted([first, last])[-1].any():  # nothing wet by the last: filling only adds liquid
+        return np.mean(images, axis=0, dtype=np.float64).astype(np.float32)
     return dry_mean(images, wetted(changes(images[0], images, sign)))
 
 
