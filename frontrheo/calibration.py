@@ -109,11 +109,25 @@ def _walls_extent(image: np.ndarray, top: _Wall, bot: _Wall, reach: int = 6) -> 
     middle = int(np.clip(round(0.5 * (lo + hi)), 0, w - 1))
     if shown[middle] <= 0.5:
         return lo, hi
-    gaps = np.flatnonzero(shown <= 0.5)
+    hidden = shown <= 0.5
+    for a, b in _runs(hidden):
+        if b - a < BRIDGED_PX and a > 0 and b < w:
+            hidden[a:b] = False  # an electrode or a mark across the walls: they go on past it
+    gaps = np.flatnonzero(hidden)
     before, after = gaps[gaps < middle], gaps[gaps > middle]
     start = _end(shown, int(before[-1]) + 1, +1) if before.size else 0.0
     stop = _end(shown, int(after[0]) - 1, -1) if after.size else float(w - 1)
     return start, stop
+
+
+#: a stretch where the walls do not show that is narrower than this [px] is not their end
+BRIDGED_PX = 20
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """The [start, stop) of each run of True in ``mask``."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist()))
 
 
 def _end(shown: np.ndarray, i: int, inward: int) -> float:

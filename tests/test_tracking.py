@@ -306,3 +306,14 @@ def test_a_front_already_in_the_channel_at_the_start_does_not_move_the_inlet(tmp
     frames = np.asarray(trace.frame)
     err_px = (np.asarray(trace.x) - truth.set_index("frame").loc[frames, "x_mm"].to_numpy() * 1e-3) * SMALL.px_per_m
     assert abs(np.median(err_px)) < 1.0  # x from the inlet, not from the first frame's front
+
+
+def test_where_the_walls_begin_is_found_to_a_pixel_and_an_electrode_across_them_is_not_their_end():
+    rng = np.random.default_rng(3)
+    img = np.full((240, 640), 150.0)
+    img[80:160] = 110.0  # the channel
+    img[76:80] = img[160:164] = 230.0  # its walls, lines drawn in the wall's material
+    img[40:200, :120] = 70.0  # a port, wet from the start, where the walls are not
+    img[:, 400:406] = 240.0  # an electrode across the chip
+    band = find_channel(np.clip(img + rng.normal(0, 3, img.shape), 0, 255).astype(np.uint8))
+    assert band.found and abs(band.start - 119.5) <= 1.0 and band.stop == 639.0
