@@ -113,12 +113,13 @@ def wall_stress(run, snap, bin_width=BIN):
     seen = np.where(fluid[:, None], v, -beta[:, None] * shepard(v[j], w_f))
     f_any = fluid[i]
     grad = np.zeros((len(x), 2, 2))
-    np.add.at(grad, i[f_any], ((m[j] / rho[j])[f_any, None, None]
+    volume = np.divide(m, rho, out=np.zeros(len(x)), where=rho > 0)  # m/ρ; a wall particle's ρ may be 0
+    np.add.at(grad, i[f_any], (volume[j][f_any, None, None]
                                * np.einsum("pa,pb->pab", seen[j[f_any]] - v[i[f_any]], gf[f_any, None] * r[f_any])))
     grad *= gradient_correction(ds, h, 2)
     strain = 0.5 * (grad + grad.transpose(0, 2, 1))
     rate = np.clip(np.sqrt(2 * (strain**2).sum((1, 2))), *clip)
-    nu = np.where(fluid, K * rate ** (n - 1) / rho, 0.0)
+    nu = np.divide(K * rate ** (n - 1), rho, out=np.zeros(len(x)), where=fluid & (rho > 0))
     nu = np.where(fluid, nu, shepard(nu[j], w_f))
     to_wall = fluid[i] & ~fluid[j] & (x[j, 0] > 0)  # the channel's walls, not the buffer's
     ii, jj = i[to_wall], j[to_wall]
