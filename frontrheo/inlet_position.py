@@ -15,7 +15,8 @@ ESTABLISHED_PX = 40
 class InletPosition:
     """The inlet of a recording ``w`` px long with the channel ``band``: ``px`` (None: the
     image's edge) and ``source``, how it was found, and where the liquid's first blob begins
-    (``liquid_px``), which the inlet is not where a front is already in the channel at the start.
+    (``liquid_px``), which differs from the inlet where a front is already in the channel at the
+    start.
 
     The inlet is the one given; else where the walls begin inside the view (an inlet port or a
     reservoir there); else, where walls run from the image's edge, that edge, whatever was wet in
@@ -80,8 +81,9 @@ class InletPosition:
         return None if guess is None else guess + 0.5
 
     def settle(self, lead_s: float, sub: np.ndarray, bg: np.ndarray, direction: str) -> None:
-        """Measure the inlet on the full-resolution band ``sub`` against the background
-        ``bg`` once the front (``lead_s``, small oriented px) is well past the first blob."""
+        """Place the inlet (:meth:`place`), and measure where the liquid begins on the
+        full-resolution band ``sub`` against the background ``bg`` once the front (``lead_s``,
+        small oriented px) is well past the first blob."""
         self.place(direction)
         if self.first_blob is not None and (lead_s - self.first_blob_trail) * self.s.downscale > ESTABLISHED_PX:
             self._measure(self.first_blob, sub, bg, direction)
