@@ -68,7 +68,7 @@ def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | No
     px_per_m, scale_source = image_scale(look.band, setup)
     settings = replace(settings, direction=look.direction or "auto", liquid=setup.liquid,
                        inlet_px=inlet_px(look, setup, px_per_m), wet_until=look.wet_until,
-                       axis=look.view.axis)
+                       inlet_beyond_edge=setup.inlet_offset > 0, axis=look.view.axis)
     tick = (lambda k: progress(k, source.n_frames)) if progress else None
     # turned in the decoder's thread, beside the tracking
     frames = prefetch(map(look.view, source.frames(colour=look.view.channel is not None)))

@@ -19,9 +19,10 @@ class InletPosition:
     start.
 
     The inlet is the one given; else where the walls begin inside the view (an inlet port or a
-    reservoir there); else, where walls run from the image's edge, that edge, whatever was wet in
-    the first frame (a front already some way in); else, without walls, the edge of a region wet
-    from the start (measured where the liquid first leaves it).
+    reservoir there); else, where walls run from the image's edge or the inlet is said to lie
+    beyond it, that edge, whatever was wet in the first frame (a front already some way in);
+    else, without walls, the edge of a region wet from the start (measured where the liquid
+    first leaves it).
     """
 
     def __init__(self, s: TrackerSettings, band: ChannelBand, w: int):
@@ -66,7 +67,7 @@ class InletPosition:
         walls = self._walls_begin(direction)
         if walls is not None:
             self.px, self.source = walls + 0.5, "walls begin"
-        elif self.band.found or self.s.wet_until is None:
+        elif self.band.found or self.s.wet_until is None or self.s.inlet_beyond_edge:
             self.source = "image edge"
         else:
             wet = self.s.wet_until if direction == "left-to-right" else self.w - 1 - self.s.wet_until

@@ -14,7 +14,8 @@ class TrackerSettings:
     """Tuning of :func:`~frontrheo.tracking.track_front`; the defaults suit 8-bit
     recordings of 100–300 px across the channel. ``inlet_px`` fixes where the channel
     begins (px from the image's inlet-side edge; None: that edge, the walls' beginning or
-    the edge of ``wet_until``, the image u where a region wet from the start ends)."""
+    the edge of ``wet_until``, the image u where a region wet from the start ends);
+    ``inlet_beyond_edge``, that it begins outside the view (a positive inlet offset given)."""
 
     warmup: int = 10  # frames of dry channel that train the background model
     history: int = 200  # MOG2 history during warm-up
@@ -30,6 +31,7 @@ class TrackerSettings:
     min_travel: float = 0.02  # the least distance a front must cover, as a fraction of the view (≥ 10 px)
     inlet_px: float | None = None
     wet_until: float | None = None
+    inlet_beyond_edge: bool = False
     axis: str = "horizontal"  # the recording's channel axis (the view turns a vertical one): what a refusal names
 
     def __post_init__(self):
