@@ -71,7 +71,7 @@ def view_notes(look: Survey, track: TrackResult, setup: Setup) -> list[str]:
         notes.append("no channel walls found: tracked over the whole width of the image"
                      + (" (region of interest)" if v.roi else ""))
     if track.inlet_px is not None:
-        source = {"given": "as given" if setup.inlet_at is not None else "from the negative inlet offset"}.get(
-            track.inlet_source, f"where the {track.inlet_source}")
+        source = {"given": "as given" if setup.inlet_at is not None else "from the negative inlet offset",
+                  "walls begin": "where the walls begin"}.get(track.inlet_source, f"at the {track.inlet_source}")
         notes.append(f"x is measured from the inlet {track.inlet_px:.1f} px into the image ({source})")
     return notes

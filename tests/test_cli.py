@@ -98,13 +98,17 @@ def test_bad_input_is_one_line_error(bad_inputs, tmp_path, name, args, words):
     assert_clean_error(run("analyze", bad_inputs / name, *args, "-o", out), out, words)
 
 
+def _cut_recording(tmp_path, frames: int, kept: float):
+    """A recording of ``frames`` frames cut to its first ``kept`` share of bytes, and an output folder."""
+    rec = make_recording(tmp_path / "full.avi", frames=frames)
+    cut = tmp_path / "cut.avi"
+    cut.write_bytes(rec.path.read_bytes()[: int(rec.path.stat().st_size * kept)])
+    return cut, tmp_path / "res"
+
+
 @pytest.mark.slow
 def test_truncated_video_is_analysed_with_a_warning(tmp_path):
-    rec = make_recording(tmp_path / "full.avi", frames=110)
-    data = rec.path.read_bytes()
-    cut = tmp_path / "cut.avi"
-    cut.write_bytes(data[: int(len(data) * 0.6)])
-    out = tmp_path / "res"
+    cut, out = _cut_recording(tmp_path, 110, 0.6)
     proc = run("analyze", cut, "--height", "150um", "--fps", "500", "-o", out)
     assert proc.returncode == 0, proc.stderr
     assert "truncated" in proc.stderr
@@ -124,11 +128,7 @@ def test_a_reader_that_stops_reading_ends_the_command_quietly(tmp_path):
 
 
 def test_a_video_cut_within_its_warm_up_is_refused_saying_so_and_warned_of_once(tmp_path):
-    rec = make_recording(tmp_path / "full.avi", frames=40)
-    data = rec.path.read_bytes()
-    cut = tmp_path / "cut.avi"
-    cut.write_bytes(data[: int(len(data) * 0.15)])
-    out = tmp_path / "res"
+    cut, out = _cut_recording(tmp_path, 40, 0.15)
     proc = run("analyze", cut, "--height", "150um", "--fps", "500", "-o", out)
     assert proc.returncode == 2 and not out.exists()
     assert proc.stderr.count("(truncated?)") == 1
