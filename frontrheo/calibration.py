@@ -45,7 +45,8 @@ class ChannelBand:
         return (self.bottom - self.top) * float(np.cos(np.radians(self.tilt_deg)))
 
 
-def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float = 0.05) -> ChannelBand:
+def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float = 0.05,
+                 not_walls: tuple[float, ...] = ()) -> ChannelBand:
     """Locate the channel's walls in a (background) image.
 
     Candidate wall rows come from the whole image's row profile; each wall is then followed
@@ -53,7 +54,8 @@ def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float =
     tilt and a width that a tilted channel does not inflate. ``margin_frac`` of the band
     is left out next to each wall (wall lines, the meniscus' contact with the side walls,
     camera jitter). Walls closer than ``min_frac`` of the image height (or 12 px) count as one.
-    Without two clear walls the whole frame is the band and ``found`` is False.
+    Lines within 3 px of a row in ``not_walls`` (at the middle column) are passed over (lines the liquid covers on
+    both sides: electrodes along the channel). Without two clear walls the whole frame is the band and ``found`` is False.
     """
     h, w = image.shape
     edge = wall_signal(image)
@@ -70,6 +72,8 @@ def find_channel(image: np.ndarray, margin_frac: float = 0.12, min_frac: float =
             continue
         peaks.append(int(i))
         wall = _follow_wall(image, int(i))
+        if any(abs(wall.a + wall.b * mid - r) < 3 for r in not_walls):
+            continue
         if all(abs((wall.a + wall.b * mid) - (o.a + o.b * mid)) >= sep for o in walls):
             walls.append(wall)
             if len(walls) == 2:

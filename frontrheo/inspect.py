@@ -57,8 +57,9 @@ def format_inspection(ins: Inspection, out: Path | None = None) -> str:
                              else "not found (the whole image is tracked)"),
              "  scale: " + (f"{ins.scale * 1e-3:.2f} px/mm ({ins.scale_source})" if ins.scale
                              else ins.scale_source)]
-    if s.several_channels():
-        lines.append(f"  {s.several_channels()}")
+    for said in (s.several_channels(), s.lines_not_walls()):
+        if said:
+            lines.append(f"  {said}")
     if v.roi is not None:
         lines.append(f"  region of interest: x, y, w, h = {', '.join(map(str, v.roi))} px")
     if v.channel is not None:

@@ -67,6 +67,8 @@ def view_notes(look: Survey, track: TrackResult, setup: Setup) -> list[str]:
         notes.append(f"the channel is tilted by {v.tilt_deg:.2f}° in the image: positions are measured along it")
     if look.several_channels():
         notes.append(f"warning: {look.several_channels()}")
+    if look.lines_not_walls():
+        notes.append(look.lines_not_walls())
     if not b.found:
         notes.append("no channel walls found: tracked over the whole width of the image"
                      + (" (region of interest)" if v.roi else ""))

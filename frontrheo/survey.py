@@ -10,7 +10,8 @@ seeking), :func:`survey` decides what a person would on a first look:
   changed (wetted) region grows;
 * the tilt, from the walls, rotated away (:class:`~frontrheo.view.View`);
 * the channel band between the walls in the levelled image (the whole image, or ROI,
-  without walls);
+  without walls); lines along the channel with the liquid on both sides (electrodes) are
+  not its walls, and the walls are sought again past them;
 * the direction: the end at which the changed region is anchored;
 * where the liquid starts: the walls' beginning (an inlet port or reservoir in view) or
   the edge of a region wet from the first frame.
@@ -22,7 +23,7 @@ The warm-up background is each pixel's mean over the frames in which it is still
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -54,6 +55,15 @@ class Survey:
     axis_source: str = ""
     notes: list[str] = field(default_factory=list)
     other_channels: list[tuple[int, int]] = field(default_factory=list)  # wall pairs beside the band's (rows)
+    not_walls: tuple[float, ...] = ()  # rows of lines along the channel the liquid covers on both sides
+
+    def lines_not_walls(self) -> str | None:
+        """What to tell a user whose channel holds lines along it that were not taken for walls."""
+        if not self.not_walls:
+            return None
+        across = "columns" if self.view.axis == "vertical" else "rows"
+        rows = ", ".join(f"{r:.0f}" for r in sorted(self.not_walls))
+        return f"lines along the channel at {across} {rows} have the liquid on both sides: not taken for its walls"
 
     def several_channels(self) -> str | None:
         """What to tell a user whose view holds other channels than the band's, or None."""
@@ -88,23 +98,71 @@ def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
     channel, invert = (None, False) if frames[0].ndim == 2 else _colour_channel(base, warm, later, sign)
     view = View(raw_shape, roi, channel, invert)
     axis, axis_source = _axis(view, warm, later, sign, direction)
-    view = View(raw_shape, roi, channel, invert, axis)
-    bg = _dry_background([view(f) for f in warm], sign)
-    band = find_channel(bg)
-    for _ in range(3):  # level, and measure again: a steep wall is first read a little short
-        if not (band.found and abs(np.tan(np.radians(band.tilt_deg))) * bg.shape[1] > LEVEL_PX):
-            break
-        view = View(raw_shape, roi, channel, invert, axis, view.tilt_deg + band.tilt_deg)
-        bg = _dry_background([view(f) for f in warm], sign)
-        band = find_channel(bg)
+    view, bg, band = _levelled(View(raw_shape, roi, channel, invert, axis), warm, sign)
     samples = [(int(i), view(f)) for i, f in later]
+    not_walls: tuple[float, ...] = ()
+    for _ in range(2):  # lines the liquid lies beyond as well are not the channel's walls
+        crossed = _crossed_walls(bg, band, samples, sign)
+        if not crossed:
+            break
+        not_walls += crossed
+        view, bg, band = _levelled(view, warm, sign, not_walls)
+        samples = [(int(i), view(f)) for i, f in later]
     direction_found, wet_until = _anchor(bg, band, samples, sign)
     if direction in ("left-to-right", "right-to-left"):
         direction_found = direction
     elif direction in ("up", "down"):  # the quarter turn clockwise takes "up" to left-to-right
         direction_found = "left-to-right" if direction == "up" else "right-to-left"
     return Survey(view, band, bg, frames[0], direction_found, wet_until, samples, axis_source,
-                  other_channels=_other_channels(bg, band))
+                  other_channels=_other_channels(bg, band), not_walls=not_walls)
+
+
+def _levelled(view: View, warm, sign: float, not_walls: tuple[float, ...] = ()) -> tuple[View, np.ndarray, ChannelBand]:
+    """The view rotated level along the channel's walls, its warm-up background and band."""
+    bg = _dry_background([view(f) for f in warm], sign)
+    band = find_channel(bg, not_walls=not_walls)
+    for _ in range(3):  # level, and measure again: a steep wall is first read a little short
+        if not (band.found and abs(np.tan(np.radians(band.tilt_deg))) * bg.shape[1] > LEVEL_PX):
+            break
+        view = replace(view, tilt_deg=view.tilt_deg + band.tilt_deg)
+        bg = _dry_background([view(f) for f in warm], sign)
+        band = find_channel(bg, not_walls=not_walls)
+    return view, bg, band
+
+
+def _crossed_walls(bg: np.ndarray, band: ChannelBand, samples, sign: float) -> tuple[float, ...]:
+    """The band's walls (rows) that the liquid, in the latest sample, lies beyond as well as
+    within: measured where it has wetted the band, its change just outside a wall (3 px and
+    up to 0.3 of the band's width beyond it) against the change inside."""
+    if not (band.found and samples):
+        return ()
+    change = changes(bg, [samples[-1][1]], sign)[0]
+    rows = band.rows
+    inside = cv2.blur(change[rows], (5, 1)).mean(axis=0)
+    cols = np.flatnonzero(_wet(inside, _band_noise(bg, rows)))
+    cols = cols[(cols >= band.start + 5) & (cols <= band.stop - 5)]
+    if cols.size < 10:
+        return ()
+    per_row = np.median(change[:, cols], axis=1)
+    level = float(np.median(per_row[rows]))
+    reach = max(6, int(0.3 * (band.bottom - band.top)))
+    out = []
+    for wall, outward in ((band.top, -1), (band.bottom, 1)):
+        a, b = sorted((int(round(wall)) + 3 * outward, int(round(wall)) + (3 + reach) * outward))
+        beyond = per_row[max(a, 0):max(min(b, len(per_row)), 0)]
+        if beyond.size >= 4 and np.median(beyond) > 0.5 * level:
+            out.append(float(wall))
+    return tuple(out)
+
+
+def _band_noise(bg: np.ndarray, rows: slice) -> float:
+    """The noise of a column mean over the band's rows (grey levels), from the background."""
+    return 1.4826 * float(np.median(np.abs(np.diff(bg[rows], axis=1)))) / np.sqrt(2 * (rows.stop - rows.start)) + 0.05
+
+
+def _wet(profile: np.ndarray, noise: float) -> np.ndarray:
+    """The columns of a change profile along the band that the liquid covers."""
+    return profile > max(0.5 * profile.max(), 6.0 * noise)
 
 
 def _other_channels(bg: np.ndarray, band: ChannelBand) -> list[tuple[int, int]]:
@@ -219,9 +277,9 @@ def _anchor(bg: np.ndarray, band: ChannelBand, samples, sign: float) -> tuple[st
     rows = band.rows
     w = bg.shape[1]
     profiles = [cv2.blur(d[rows], (5, 1)).mean(axis=0) for d in changes(bg, [s for _, s in samples], sign)]
-    noise = 1.4826 * np.median(np.abs(np.diff(bg[rows], axis=1))) / np.sqrt(2 * (rows.stop - rows.start)) + 0.05
+    noise = _band_noise(bg, rows)
     for p in profiles:
-        wet = p > max(0.5 * p.max(), 6.0 * noise)
+        wet = _wet(p, noise)
         share = wet.mean()
         if p.max() < 6.0 * noise or not 0.05 <= share <= 0.9:
             continue

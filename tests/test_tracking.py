@@ -1,5 +1,6 @@
 """Synthetic round trips through the tracker, and each tracking failure mode."""
 import numpy as np
+import pandas as pd
 import pytest
 
 from recordings import SMALL, make_recording, tracking_error
@@ -210,6 +211,32 @@ def test_front_crosses_opaque_stripes_across_the_channel():
         behind_stripe |= (truth[r.frame] > u - 1) & (truth[r.frame] < u + 6 + 2 * TrackerSettings().edge_reach_px)
     assert np.sqrt(np.mean(err[~behind_stripe] ** 2)) < 0.5
     assert np.abs(err[behind_stripe]).max() < 7  # held at most at the stripe's near side
+
+
+def test_lines_along_the_channel_that_the_liquid_covers_on_both_sides_are_not_its_walls(tmp_path):
+    """Two opaque electrodes along the channel, at a third and two thirds of its width and of
+    more contrast than its walls: the liquid fills the lanes on both sides of each, so the
+    scale is read off the channel's walls, not off the electrodes (40 % of the width apart),
+    and the front is tracked as without them."""
+    from frontrheo.synthetic import write_video
+
+    fps, n, look = 500.0, 60, SMALL.with_(dust=0)
+    t = np.arange(n) / fps
+    x = look.inlet_offset + 0.3e-3 + 12e-3 * t
+    walls = find_channel(next(render_frames([np.nan], look)))
+    lines = [int(walls.top + k * (walls.bottom - walls.top) / 3) for k in (1, 2)]
+    rng = np.random.default_rng(4)
+    frames = []
+    for f in render_frames(x, look):
+        for r in lines:
+            f[r - 2:r + 2] = np.clip(10 + rng.normal(0, look.noise, (4, f.shape[1])), 0, 255)
+        frames.append(f)
+    write_video(tmp_path / "electrodes.avi", frames, fps, look)
+    a = analyze_video(tmp_path / "electrodes.avi", Setup(height=150e-6, width=1e-3, pressure=500.0, fps=fps))
+    assert a.scale_source == "channel walls" and a.px_per_m == pytest.approx(look.px_per_m, rel=0.01)
+    assert any("not taken for its walls" in note for note in a.rheology.notes)
+    truth_px = (x - look.inlet_offset) * look.px_per_m
+    assert tracking_error(pd.DataFrame({"frame": np.arange(n), "x_px": truth_px}), a.track.frame, a.track.x_px)[0] < 0.5
 
 
 def test_a_front_moving_through_the_warm_up_of_a_wall_less_view_is_tracked(tmp_path):
