@@ -12,6 +12,7 @@ imports no Taichi.
 """
 import argparse
 import logging
+import os
 import re
 import signal
 import sys
@@ -129,6 +130,7 @@ def render_video(args) -> int:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "false")  # stdout stays empty; init_taichi logs it
     logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO,
                         format="%(message)s", stream=sys.stderr)
     from frontrheo.errors import FrontrheoError

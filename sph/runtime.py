@@ -3,11 +3,16 @@
 time (:class:`TimeProgress`, frontrheo's bar counting seconds instead of items)."""
 from __future__ import annotations
 
+import io
+import logging
 import time
+from contextlib import redirect_stdout
 
 from frontrheo.progress import Progress
 
 from .errors import DeviceError
+
+log = logging.getLogger("sph")
 
 #: the bar's layout: simulated seconds done of the total, then the step and Δt
 TIME_FORMAT = "{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}{postfix}]"
@@ -40,9 +45,11 @@ def init_taichi(arch: str, precision: str, quiet: bool = True) -> None:
     # on CUDA, Taichi preallocates 1 GB for the fields unless told more: a million particles'
     # neighbour lists alone take 0.8 GB (3D, h = 1.3 ds) to 2.1 GB (1.8 ds)
     memory = {} if arch == "cpu" else {"device_memory_fraction": 0.8}
-    ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda,
-            default_fp=ti.f64 if precision == "f64" else ti.f32,
-            log_level=ti.WARN if quiet else ti.INFO, **memory)
+    with redirect_stdout(io.StringIO()):  # its "[Taichi] Starting on arch=..." print: logged instead
+        ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda,
+                default_fp=ti.f64 if precision == "f64" else ti.f32,
+                log_level=ti.WARN if quiet else ti.INFO, **memory)
+    log.info("Taichi %s on %s, %s", ".".join(map(str, ti.__version__)), ti.lang.impl.current_cfg().arch.name, precision)
     if arch == "gpu" and ti.lang.impl.current_cfg().arch != ti.cuda:
         raise DeviceError("--arch gpu: Taichi could not start CUDA on this machine")
     if arch == "cpu":

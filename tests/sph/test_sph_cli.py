@@ -184,3 +184,17 @@ def test_short_run_writes_the_documented_file(tmp_path):
     snaps = read_snapshots(out)
     assert [s["time_s"] for s in snaps][0] == 0.0 and snaps[-1]["time_s"] >= 0.0
     assert snaps[0]["x_m"].shape == (snaps[0]["kind"].size, 2)
+
+
+@pytest.mark.slow
+def test_a_quiet_run_prints_nothing_and_a_plain_one_keeps_stdout_empty(tmp_path):
+    """Taichi's banner (printed at its import and by ti.init) is not on stdout, and --quiet
+    silences stderr too."""
+    case = tmp_path / "case.toml"
+    case.write_text((CASES / "poiseuille2d.toml").read_text()
+                    .replace("spacing = 2.5e-5", "spacing = 1e-4")
+                    .replace("end_time = 1.0", "end_time = 0.002"))
+    quiet = _sph("run", case, "-o", tmp_path / "q.h5", "--quiet")
+    assert quiet.returncode == 0 and quiet.stdout == "" and quiet.stderr == "", quiet.stderr
+    plain = _sph("run", case, "-o", tmp_path / "p.h5")
+    assert plain.returncode == 0 and plain.stdout == "" and "Taichi" in plain.stderr
