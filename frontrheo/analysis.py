@@ -152,15 +152,17 @@ def analyze_trace(trace: FrontTrace, setup: Setup) -> Rheology:
 def _front_fits(trace: FrontTrace, setup: Setup) -> tuple[dict[str, FitResult], Inertia | None]:
     """The Newtonian and power-law front fits ("newtonian", "power_law") and the inertia
     they model: quasi-steady, or with the liquid's inertia and the entrance losses where
-    :func:`frontrheo.inertia_check.inertia_needed` finds they matter, started from the
+    :func:`frontrheo.inertia_check.inertia_needed` finds they matter (along the Newtonian
+    quasi-steady front, or the power law's where the Newtonian fit failed), started from the
     quasi-steady fits, which are kept beside ("newtonian_quasi_steady", "power_law_quasi_steady")."""
     from .fitting import fit_newtonian_front, fit_power_law_front
 
     drive, channel, tubes = setup.drive, setup.channel, setup.tubes
     newtonian = fit_newtonian_front(trace, drive, channel, tubes)
     power_law = fit_power_law_front(trace, drive, channel, tubes, K0=newtonian.params["eta"])
-    inertia = None if newtonian.failed or setup.front_model == "quasi-steady" else \
-        inertia_needed(setup, trace.t, newtonian.curve, newtonian.params["eta"], 1.0)
+    judge = power_law if newtonian.failed else newtonian  # a quasi-steady fit that describes the front
+    inertia = None if judge.failed or setup.front_model == "quasi-steady" else \
+        inertia_needed(setup, trace.t, judge.curve, *_fluid_params(judge))
     if inertia is None:
         return {"newtonian": newtonian, "power_law": power_law}, None
     K0, n0 = (newtonian.params["eta"], 1.0) if power_law.failed else (power_law.params["K"], power_law.params["n"])
@@ -191,7 +193,7 @@ def _model_checks(setup: Setup, trace: FrontTrace, fit: FitResult,
     if not fit.failed:
         K, n = _fluid_params(fit)
         check = check_inertia(setup, trace.t, fit.curve, K, n, None if quasi_steady is None or quasi_steady.failed
-                              else _fluid_params(quasi_steady))
+                              else _fluid_params(quasi_steady), modelled=quasi_steady is not None)
         checks.update(check.summary())
         notes.extend(check.notes())
         u_max = float(np.max(np.abs(np.gradient(fit.curve(trace.t), trace.t))))

@@ -87,12 +87,14 @@ class InertiaCheck:
                 "quasi_steady_bias": self.quasi_steady_bias, "quasi_steady_n_shift": self.quasi_steady_n_shift}
 
 
-def check_inertia(setup: Setup, t, curve, K: float, n: float, quasi_steady: tuple[float, float] | None) -> InertiaCheck:
+def check_inertia(setup: Setup, t, curve, K: float, n: float, quasi_steady: tuple[float, float] | None,
+                  modelled: bool = False) -> InertiaCheck:
     """Inertia and entrance along the fitted front ``curve(t)`` of fluid (K, n) over the
-    analysed times ``t``. ``quasi_steady`` is (K, n) of the quasi-steady fit when the front
-    was fitted with inertia (None: ``curve`` is the quasi-steady fit, and its error is
-    estimated from the shares: K/K_true ≈ 1/(1 − share) at the mean share). The
-    bias compares the viscosities K γ̇ⁿ⁻¹ of the two fits at the mean wall shear rate."""
+    analysed times ``t``; ``modelled``: that fit models them. ``quasi_steady`` is (K, n) of
+    the quasi-steady fit beside one with inertia, whose bias then compares the viscosities
+    K γ̇ⁿ⁻¹ of the two fits at the mean wall shear rate; without it (``curve`` is the
+    quasi-steady fit, or the one beside failed) the quasi-steady error is estimated from
+    the shares: K/K_true ≈ 1/(1 − share) at the mean share."""
     rho, source = density_of(setup)
     ch, tubes, drive = setup.channel, setup.tubes, setup.drive
     tg = np.linspace(t[0], t[-1], 400)
@@ -109,7 +111,7 @@ def check_inertia(setup: Setup, t, curve, K: float, n: float, quasi_steady: tupl
         (K_qs, n_qs) = quasi_steady
         bias = K_qs * gamma ** (n_qs - 1) / (K * gamma ** (n - 1)) - 1.0
         n_shift = None if n == 1.0 and n_qs == 1.0 else n_qs - n
-    return InertiaCheck(rho, source, quasi_steady is not None, float(re_ch), max(re_t) if re_t else None,
+    return InertiaCheck(rho, source, modelled or quasi_steady is not None, float(re_ch), max(re_t) if re_t else None,
                         startup_time(rho, eta_w, ch, tubes), float(t[-1] - t[0]), float(np.mean(lost)),
                         float(np.max(lost)), float(np.max(np.abs(shares.inertia))), float(np.mean(shares.kinetic)),
                         float(np.mean(shares.ends)), bias, n_shift)

@@ -114,6 +114,30 @@ def test_without_density_water_is_assumed_and_inertia_modelled(inertial_case):
     assert rh.fits["newtonian"].params["eta"] == pytest.approx(1e-3, rel=0.02)
 
 
+@pytest.mark.slow
+def test_inertia_is_judged_on_the_power_law_where_the_newtonian_quasi_steady_fit_fails(monkeypatch):
+    """Where the Newtonian quasi-steady fit fails (as on a real wetting front), the power law's
+    decides on inertia: it is modelled, not left out with a note to pass the default again."""
+    from dataclasses import replace
+
+    import frontrheo.fitting as fitting
+
+    plain = fitting.fit_newtonian_front
+
+    def failing_without_inertia(*args, **kwargs):
+        fit = plain(*args, **kwargs)
+        with_inertia = kwargs.get("inertia") is not None or len(args) > 4
+        return fit if with_inertia else replace(fit, failed="undefined standard errors (made to fail)")
+
+    monkeypatch.setattr(fitting, "fit_newtonian_front", failing_without_inertia)
+    setup = Setup(height=300e-6, width=1e-3, pressure=300.0, tubes=(Tube(0.02, 250e-6),), density=998.0)
+    t = np.arange(0.0, 0.1, 2.5e-4)  # inertia and entrance take 9 % of the drive, the power law's fit holds
+    rh = analyze_trace(_trace(t, _full_ode(t, 300e-6, 1e-3, 300.0, 1e-3, 998.0, 0.02, 250e-6)), setup)
+    assert rh.checks["inertia_modelled"]
+    assert rh.fits["newtonian"].params["eta"] == pytest.approx(1e-3, rel=0.02)
+    assert not any("--front-model auto fits them" in n for n in rh.notes)
+
+
 def test_the_quasi_steady_front_model_leaves_inertia_out(inertial_case):
     setup = Setup(height=300e-6, width=1e-3, pressure=500.0, tubes=TUBE, front_model="quasi-steady")
     rh = analyze_trace(inertial_case, setup)
