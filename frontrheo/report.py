@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 
 from .analysis import Analysis, Rheology  # noqa: E402
+from .rheology import apparent_shear_rate, rabinowitsch_mooney  # noqa: E402
 from .decimals import fixed  # noqa: E402
 
 
@@ -107,12 +108,18 @@ def plot_viscosity(ax, rh: Rheology, label: str = "segments", color="C0", model:
     seg = rh.segments
     if _no_stress(ax, seg, "η"):
         return
-    ax.errorbar(seg["x_mid_mm"], seg["eta_mPa_s"], yerr=seg["eta_err_mPa_s"], fmt="o", color=color, label=label)
+    if np.isfinite(seg["eta_mPa_s"]).any():
+        ax.errorbar(seg["x_mid_mm"], seg["eta_mPa_s"], yerr=seg["eta_err_mPa_s"], fmt="o", color=color, label=label)
+    elif model:
+        ax.text(0.5, 0.9, "η per segment needs n′ from 3 segments or more", ha="center", va="center",
+                transform=ax.transAxes, bbox={"fc": "white", "ec": "none", "alpha": 0.8})
     params = _model_params(rh)
-    if model and params is not None:
+    if model and params is not None:  # the wall viscosity along the fitted front
         K, n = params
-        eta_model = K * seg["gamma_w_1_s"].to_numpy() ** (n - 1)
-        ax.plot(seg["x_mid_mm"], eta_model * 1e3, "k-", lw=1, label="model")
+        tt = np.linspace(rh.trace.t.min(), rh.trace.t.max(), 400)
+        xx = rh.model_fit.curve(tt)
+        gamma_w = rabinowitsch_mooney(apparent_shear_rate(np.gradient(xx, tt), rh.setup.height), n)
+        ax.plot(xx * 1e3, K * gamma_w ** (n - 1) * 1e3, "k-", lw=1, label="model")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("η [mPa·s]")
     _legend(ax, fontsize=8)

@@ -48,3 +48,29 @@ def test_a_failed_fits_title_is_wrapped_to_fit_the_figure():
     lines = title.split("\n")
     assert len(lines) > 2 and max(map(len, lines)) <= TITLE_WIDTH
     assert " ".join(lines[1:]) == f"the {fit.name} fit failed ({reason}): no value reported"
+
+
+def test_the_viscosity_panel_without_segment_values_says_why_and_draws_the_model_along_the_front():
+    """One segment of a power law has no n′, so no η: the panel says so, and the model's wall
+    viscosity K γ̇_w^(n−1) is drawn along the fitted front (it was drawn at the segments only)."""
+    import numpy as np
+
+    from frontrheo.config import Setup
+    from frontrheo.report import plot_viscosity
+
+    K, n, b = 0.05, 0.6, 150e-6
+    fit = SimpleNamespace(failed=None, params={"K": K, "n": n}, curve=lambda t: 1e-3 * np.sqrt(1.0 + 20.0 * t))
+    seg = pd.DataFrame({"x_mid_mm": [1.5], "tau_w_Pa": [2.0], "eta_mPa_s": [np.nan], "eta_err_mPa_s": [np.nan],
+                        "gamma_w_1_s": [np.nan]})
+    rh = SimpleNamespace(segments=seg, model_fit=fit, fluid="power-law", setup=Setup(height=b),
+                         trace=SimpleNamespace(t=np.linspace(0.0, 1.0, 50)))
+    fig, ax = plt.subplots()
+    plot_viscosity(ax, rh)
+    (line,) = ax.get_lines()
+    x, eta = line.get_data()
+    t = (np.square(x * 1e-3 / 1e-3) - 1.0) / 20.0
+    u = 1e-3 * 10.0 / np.sqrt(1.0 + 20.0 * t)
+    gamma_w = 6 * u / b * (2 * n + 1) / (3 * n)
+    assert np.allclose(eta[5:-5], K * gamma_w[5:-5] ** (n - 1) * 1e3, rtol=1e-3)
+    assert [t.get_text() for t in ax.texts] == ["η per segment needs n′ from 3 segments or more"]
+    plt.close(fig)
