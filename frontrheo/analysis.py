@@ -68,7 +68,7 @@ def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | No
     px_per_m, scale_source = image_scale(look.band, setup)
     settings = replace(settings, direction=look.direction or "auto", liquid=setup.liquid,
                        inlet_px=inlet_px(look, setup, px_per_m), wet_until=look.wet_until,
-                       inlet_beyond_edge=setup.inlet_offset > 0, axis=look.view.axis)
+                       inlet_beyond_edge=setup.inlet_offset is not None and setup.inlet_offset >= 0, axis=look.view.axis)
     tick = (lambda k: progress(k, source.n_frames)) if progress else None
     # turned in the decoder's thread, beside the tracking
     frames = prefetch(map(look.view, source.frames(colour=look.view.channel is not None)))
@@ -83,7 +83,7 @@ def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | No
     number = np.asarray(source.numbers)[track.frame]  # frame numbers: a dropped frame leaves its gap
     t = number / fps
     if track.inlet_px is None:
-        x = setup.inlet_offset + track.x_px / px_per_m
+        x = setup.edge_offset + track.x_px / px_per_m
     else:
         x = (track.x_px - track.inlet_px) / px_per_m
     trace = FrontTrace(number, t, x, track.x_err_px / px_per_m)

@@ -127,7 +127,7 @@ class Setup:
     contact_angle: float | None = None
     fps: float | None = None
     scale: float | None = None
-    inlet_offset: float = 0.0
+    inlet_offset: float | None = None  # None: not given (see edge_offset)
     inlet_at: float | None = None
     direction: str = "auto"
     roi: tuple[int, int, int, int] | None = None
@@ -149,7 +149,7 @@ class Setup:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise SetupError(f"{name} must be positive, got {value!r}")
-        if self.inlet_at is not None and self.inlet_offset != 0.0:
+        if self.inlet_at is not None and self.inlet_offset not in (None, 0.0):
             raise SetupError("give the inlet either as inlet_at (px) or as inlet_offset (length), not both")
         if self.inlet_at is not None and not (math.isfinite(self.inlet_at) and 0 <= self.inlet_at <= 1e5):
             raise SetupError(f"inlet_at must be a pixel position in the frame, got {self.inlet_at!r}")
@@ -195,6 +195,11 @@ class Setup:
         return self
 
     @property
+    def edge_offset(self) -> float:
+        """The inlet's distance beyond the frame's inlet-side edge [m], 0 where none is given."""
+        return 0.0 if self.inlet_offset is None else self.inlet_offset
+
+    @property
     def channel(self) -> Channel:
         return Channel(self.height, self.width, self.side_walls)
 
@@ -237,7 +242,8 @@ class Setup:
             "drive_Pa": self.drive,
             "fps_given": self.fps,
             "scale_given_px_mm": None if self.scale is None else self.scale * 1e-3,
-            "inlet_offset_mm": self.inlet_offset * 1e3, "inlet_at_px": self.inlet_at,
+            "inlet_offset_mm": self.edge_offset * 1e3, "inlet_offset_given": self.inlet_offset is not None,
+            "inlet_at_px": self.inlet_at,
             "direction": self.direction, "roi_px": None if self.roi is None else list(self.roi),
             "liquid": self.liquid, "segment_mm": self.segment * 1e3, "fluid": self.fluid,
             "temperature_C": None if self.temperature is None else self.temperature - 273.15,

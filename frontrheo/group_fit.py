@@ -110,7 +110,7 @@ def fit_pressure_series(recordings: Sequence[tuple[FrontTrace, Setup]], fluid: s
     result = _fit(recordings, fluid, capillary)
     if result.failed:
         return result
-    origins = [s.inlet_offset for s in setups] if origins is None else list(origins)
+    origins = [s.edge_offset for s in setups] if origins is None else list(origins)
     each = [0.0] * len(recordings) if scale_u_each is None else list(scale_u_each)
     walls = [False] * len(recordings) if wall_scaled is None else list(wall_scaled)
     result = replace(result, systematic=_systematic(recordings, fluid, capillary, result, scale_u, each, origins,

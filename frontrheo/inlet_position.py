@@ -8,6 +8,9 @@ import numpy as np
 from .calibration import ChannelBand
 from .tracker_settings import TrackerSettings
 
+#: the inlet's source where it is the edge of a region wet from the first frame (no walls, none given)
+WET_EDGE = "edge of the region wet from the start"
+
 #: the first blob's inlet is measured once the front has moved this far past it (full-res px)
 ESTABLISHED_PX = 40
 
@@ -72,7 +75,7 @@ class InletPosition:
         else:
             wet = self.s.wet_until if direction == "left-to-right" else self.w - 1 - self.s.wet_until
             self.px = self.liquid_px if self.liquid_px is not None else wet + 0.5
-            self.source = "edge of the region wet from the start"
+            self.source = WET_EDGE
 
     def liquid_from(self, direction: str) -> float | None:
         """Where the liquid begins (px from the inlet-side edge): measured, else guessed."""
@@ -89,7 +92,7 @@ class InletPosition:
         if self.first_blob is not None and (lead_s - self.first_blob_trail) * self.s.downscale > ESTABLISHED_PX:
             self._measure(self.first_blob, sub, bg, direction)
             self.first_blob = None
-            if self.source == "edge of the region wet from the start":
+            if self.source == WET_EDGE:
                 self.px = self.liquid_px
 
     def _measure(self, blob: np.ndarray, sub: np.ndarray, bg: np.ndarray, direction: str) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from .calibration import ChannelBand
 from .config import Setup
 from .errors import SetupError, TrackingError
+from .inlet_position import WET_EDGE
 from .survey import Survey
 from .track_result import TrackResult
 from .view import raw_direction
@@ -37,7 +38,7 @@ def image_scale(band: ChannelBand, setup: Setup) -> tuple[float, str]:
 
 def inlet_px(look: Survey, setup: Setup, px_per_m: float) -> float | None:
     """Where the user says the channel begins, px from the tracker image's inlet-side edge."""
-    if setup.inlet_at is None and setup.inlet_offset >= 0:
+    if setup.inlet_at is None and setup.edge_offset >= 0:
         return None
     if look.direction is None:
         raise SetupError("the flow direction was not seen in the survey: pass --direction with the inlet's position")
@@ -47,9 +48,9 @@ def inlet_px(look: Survey, setup: Setup, px_per_m: float) -> float | None:
         if not -0.5 <= u <= w - 0.5:
             raise SetupError(f"--inlet-at {setup.inlet_at:g} px lies outside the analysed image")
     else:
-        u = -setup.inlet_offset * px_per_m - 0.5
+        u = -setup.edge_offset * px_per_m - 0.5
         if u > w - 0.5:
-            raise SetupError(f"inlet offset {setup.inlet_offset * 1e3:g} mm puts the inlet beyond the image")
+            raise SetupError(f"inlet offset {setup.edge_offset * 1e3:g} mm puts the inlet beyond the image")
         return u + 0.5
     return u + 0.5 if look.direction == "left-to-right" else w - 0.5 - u
 
@@ -76,4 +77,8 @@ def view_notes(look: Survey, track: TrackResult, setup: Setup) -> list[str]:
         source = {"given": "as given" if setup.inlet_at is not None else "from the negative inlet offset",
                   "walls begin": "where the walls begin"}.get(track.inlet_source, f"at the {track.inlet_source}")
         notes.append(f"x is measured from the inlet {track.inlet_px:.1f} px into the image ({source})")
+        if track.inlet_source == WET_EDGE:
+            notes.append("warning: without walls, x = 0 is taken where the region wet in the first frame ends; "
+                         "if the liquid had entered the view before the recording began, η is off: give the inlet "
+                         "(--inlet-offset 0mm puts it at the frame's edge, --inlet-at PX anywhere)")
     return notes

@@ -31,7 +31,7 @@ def write_replicates(folder: str | Path, replicates: int = 3, look: Look = Look(
         for k in range(replicates):
             t, x = filling_trace(setup, ETA_TRUE, 1.0, keys["fps"], frames, t_enter=(12 + 3 * k) / keys["fps"])
             video = folder / f"{name}_{k + 1}.avi"
-            synthesize(video, t, x, look.with_(inlet_offset=setup.inlet_offset, seed=10 * c + k), keys["fps"])
+            synthesize(video, t, x, look.with_(inlet_offset=setup.edge_offset, seed=10 * c + k), keys["fps"])
             video.with_suffix(".toml").write_text("".join(f"{key} = {_toml(v)}\n" for key, v in keys.items()))
             paths.append(video)
     return paths

@@ -15,7 +15,7 @@ class TrackerSettings:
     recordings of 100–300 px across the channel. ``inlet_px`` fixes where the channel
     begins (px from the image's inlet-side edge; None: that edge, the walls' beginning or
     the edge of ``wet_until``, the image u where a region wet from the start ends);
-    ``inlet_beyond_edge``, that it begins outside the view (a positive inlet offset given)."""
+    ``inlet_beyond_edge``, that it begins at the frame's edge or beyond (an inlet offset ≥ 0 given)."""
 
     warmup: int = 10  # frames of dry channel that train the background model
     history: int = 200  # MOG2 history during warm-up

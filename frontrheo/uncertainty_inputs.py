@@ -41,7 +41,7 @@ class Video:
 def video_of(analysis: Analysis) -> Video:
     """The recording's inputs (:class:`Video`) of an analysis; the walls' width uncertainty
     measured on the survey's background (:func:`wall_width_uncertainty`)."""
-    edge = analysis.rheology.setup.inlet_offset if analysis.track.inlet_px is None else None
+    edge = analysis.rheology.setup.edge_offset if analysis.track.inlet_px is None else None
     width_px = width_u = stat = None
     if analysis.scale_source == "channel walls" and analysis.survey is not None:
         width_px = analysis.survey.band.width_px
@@ -120,7 +120,7 @@ def inputs_of(rh: Rheology, video: Video | None) -> dict[str, tuple[float, float
         elif video.wall_width_px is not None:
             out["wall_width_px"] = (video.wall_width_px, video.wall_width_u, "measured (channel walls)")
         if video.edge is not None:
-            out["inlet_offset"] = given("inlet_offset", s.inlet_offset)
+            out["inlet_offset"] = given("inlet_offset", s.edge_offset)
     if s.temperature is not None:
         out["temperature"] = given("temperature", s.temperature)
     return out

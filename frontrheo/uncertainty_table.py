@@ -23,9 +23,11 @@ LABELS = {"height": ("channel height b", "µm", 1e6), "width": ("channel width w
           "inlet_offset": ("inlet offset", "mm", 1e3), "density": ("density ρ", "kg/m³", 1.0),
           "entrance": ("entrance coefficients (factor)", "", 1.0), "temperature": ("temperature T", "°C", 1.0),
           "viscosity_tc": ("fluid's d ln η/dT", "%/K", 100.0)}
-#: input key -> (the quantity its sensitivity is per, in summary.json keys; display suffix): d ln y/dT per
-#: kelvin for the temperature, d ln y/dc in K for the temperature coefficient c, d ln y/d ln q for the rest
-PER = {"temperature": ("dT_1_K", " /K"), "viscosity_tc": ("dtc_K", " K")}
+#: input key -> (the quantity its sensitivity is per, in summary.json keys; display suffix; that unit in SI):
+#: d ln y/dT per kelvin for the temperature, d ln y/dc in K for the temperature coefficient c, d ln y/dx
+#: per mm for the inlet offset (often 0, where d ln y/d ln q says nothing), d ln y/d ln q for the rest
+PER = {"temperature": ("dT_1_K", " /K", 1.0), "viscosity_tc": ("dtc_K", " K", 1.0),
+       "inlet_offset": ("dx_1_mm", " /mm", 1e-3)}
 
 
 @dataclass(frozen=True)
@@ -48,13 +50,13 @@ class Term:
         return LABELS[self.key][0]
 
     def sensitivity(self, name: str, y: float) -> float | None:
-        """d ln y/d ln q (dn/d ln q for n; d ln y/dT per K for the temperature, d ln y/dc in K
-        for its coefficient c), None where q = 0."""
+        """d ln y/d ln q (dn/d ln q for n), or per the unit of :data:`PER` (d ln y/dT per K for
+        the temperature, …); None where q = 0 for the rest."""
         d = self.derivative.get(name)
         if d is None or not np.isfinite(d):
             return None
         if self.key in PER:
-            return d / y if name != "n" else d
+            return (d / y if name != "n" else d) * PER[self.key][2]
         if self.value == 0:
             return None
         return d * self.value / (y if name != "n" else 1.0)
@@ -140,7 +142,7 @@ class Budget:
             u = "–" if t.u is None else f"{t.u * factor:.3g}"
             s = t.sensitivity(self.headline, e.value)
             c = t.contribution.get(self.headline)
-            per = PER.get(t.key, ("", ""))[1]
+            per = PER.get(t.key, ("", "", 1.0))[1]
             rows.append(f"  {label[:36]:<36} {value:>10.4g} {u:>9}  {('–' if s is None else f'{s:+.3g}') + per:>13}  "
                         f"{'–' if c is None else f'{c / abs(e.value):.3%}':>10}")
         if limit is not None and len(self.terms) > limit:

@@ -81,7 +81,7 @@ def speed(workdir: Path, quick: bool) -> pd.DataFrame:
     setup = build_setup({"height": "150um", "pressure": "400Pa", "tube": ["5cm:125um"], "inlet_offset": "0.5mm"})
     fps = 1000.0
     t, x = filling_trace(setup, 1e-3, 1.0, fps, frames, 0.02)
-    x = setup.inlet_offset + (x - setup.inlet_offset) * (0.8 * 4e-3 / np.nanmax(x))  # stays in view
+    x = setup.edge_offset + (x - setup.edge_offset) * (0.8 * 4e-3 / np.nanmax(x))  # stays in view
     path = workdir / "speed.avi"
     synthesize(path, t, x, LOOK, fps)
     s = replace(setup, fps=fps, scale=LOOK.px_per_m)

@@ -76,7 +76,7 @@ def render(path: Path) -> None:
     look = Look(width_px=800, height_px=600, px_per_m=200e3, noise=4.0)
     setup = build_setup({"height": "150um", "pressure": "400Pa", "tube": ["5cm:125um"], "inlet_offset": "0.5mm"})
     t, x = filling_trace(setup, 1e-3, 1.0, 1000.0, FRAMES, 0.02)
-    x = setup.inlet_offset + (x - setup.inlet_offset) * (0.8 * 4e-3 / np.nanmax(x))  # stays in view
+    x = setup.edge_offset + (x - setup.edge_offset) * (0.8 * 4e-3 / np.nanmax(x))  # stays in view
     synthesize(path, t, x, look, 1000.0)
     path.with_suffix(".toml").write_text(SIDECAR)
 

@@ -35,7 +35,7 @@ def make(out: Path) -> None:
     for name, (keys, (K, n), fps, frames, t_enter, changes) in SAMPLES.items():
         setup = build_setup(keys)
         t, x = filling_trace(setup, K, n, fps, frames, t_enter)
-        look = LOOK.with_(inlet_offset=setup.inlet_offset, **changes)
+        look = LOOK.with_(inlet_offset=setup.edge_offset, **changes)
         truth = synthesize(out / f"{name}.avi", t, x, look, fps)
         truth.to_csv(out / f"{name}.truth.csv", index=False, float_format="%.6f")
         sidecar = dict(keys, fps=fps)

@@ -95,7 +95,7 @@ def inertial() -> dict:
 def _render(folder: Path, name: str, setup: Setup, eta: float, frames: int, t_enter: float, seed: int) -> Path:
     t, x = filling_trace(setup, eta, 1.0, setup.fps, frames, t_enter)
     path = folder / f"{name}.avi"
-    synthesize(path, t, x, LOOK.with_(inlet_offset=setup.inlet_offset, seed=seed), setup.fps)
+    synthesize(path, t, x, LOOK.with_(inlet_offset=setup.edge_offset, seed=seed), setup.fps)
     return path
 
 

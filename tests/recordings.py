@@ -32,7 +32,7 @@ def make_recording(path: Path, setup: Setup = WATER_150, K: float = 1e-3, n: flo
     """Render a recording of the lumped-theory front (or of the given positions ``x``)."""
     t, x_th = filling_trace(setup, K, n, fps, frames, t_enter)
     x = x_th if x is None else x
-    truth = synthesize(path, t, x, look.with_(inlet_offset=setup.inlet_offset), fps)
+    truth = synthesize(path, t, x, look.with_(inlet_offset=setup.edge_offset), fps)
     return Recording(path, truth, setup, look, fps)
 
 

@@ -346,17 +346,25 @@ def test_where_the_walls_begin_is_found_to_a_pixel_and_an_electrode_across_them_
     assert band.found and abs(band.start - 119.5) <= 1.0 and band.stop == 639.0
 
 
-def test_a_given_inlet_offset_holds_without_walls_though_the_front_is_in_view_at_the_start(tmp_path):
+@pytest.mark.parametrize("offset", [0.3e-3, 0.0, None])
+def test_a_given_inlet_offset_holds_without_walls_though_the_front_is_in_view_at_the_start(tmp_path, offset):
     """No walls and the liquid already 0.2 mm into the view: the inlet the user places 0.3 mm
-    beyond the frame's edge is used, not the first frame's wet edge."""
+    beyond the frame's edge, or at it (an offset of 0 given), is used, not the first frame's wet edge;
+    with none given, that edge is the inlet, and a warning says what it assumes and how to say otherwise."""
+    from frontrheo.inlet_position import WET_EDGE
+
     fps, n = 500.0, 60
     t = np.arange(n) / fps
-    x = 0.5e-3 + 15e-3 * t
-    look = SMALL.with_(inlet_offset=0.3e-3, walls=False)
+    x = (offset or 0.0) + 0.2e-3 + 15e-3 * t
+    look = SMALL.with_(inlet_offset=offset or 0.0, walls=False)
     truth = synthesize(tmp_path / "strip.avi", t, x, look, fps)
-    setup = Setup(height=150e-6, width=1e-3, pressure=500.0, fps=fps, scale=SMALL.px_per_m, inlet_offset=0.3e-3)
+    setup = Setup(height=150e-6, width=1e-3, pressure=500.0, fps=fps, scale=SMALL.px_per_m, inlet_offset=offset)
     a = analyze_video(tmp_path / "strip.avi", setup)
-    assert a.track.inlet_source == "image edge"
+    warned = [n for n in a.rheology.notes if n.startswith("warning: without walls, x = 0 is taken where the region wet")]
+    if offset is None:
+        assert a.track.inlet_source == WET_EDGE and warned and "--inlet-offset 0mm" in warned[0]
+        return
+    assert a.track.inlet_source == "image edge" and not warned
     trace = a.rheology.trace
     err_px = (np.asarray(trace.x) - truth.set_index("frame").loc[np.asarray(trace.frame), "x_mm"].to_numpy() * 1e-3)
     assert abs(np.median(err_px) * SMALL.px_per_m) < 1.0

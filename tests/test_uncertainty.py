@@ -200,3 +200,20 @@ def test_the_budget_table_shows_every_input_or_says_how_many_it_leaves_out():
     short = b.lines(limit=8)
     assert sum("length L" in r for r in short) == 8
     assert "… 6 more input(s)" in short[-2] and "summary.json" in short[-2]
+
+
+@pytest.mark.slow
+def test_the_inlet_offsets_sensitivity_is_per_mm_and_is_that_of_a_refit_from_a_moved_inlet(water_avi):
+    """An inlet offset is often 0, where d ln η/d ln q says nothing: its sensitivity is d ln η/dx
+    per mm, the same as analysing the trace again with the inlet 0.05 mm further out."""
+    from dataclasses import replace
+
+    setup = replace(water_avi.setup, fps=water_avi.fps)
+    a = analyze_video(water_avi.path, setup)
+    row = next(t for t in budget_of(a).summary()["uncertainty_budget"]["terms"] if t["input"] == "inlet_offset")
+    assert "dlneta_dlnq" not in row
+    tr, delta = a.rheology.trace, 0.05e-3
+    moved = FrontTrace(tr.frame, tr.t, tr.x + delta, tr.x_err)
+    eta0 = a.rheology.fits["newtonian"].params["eta"]
+    eta1 = analyze_trace(moved, replace(a.rheology.setup, inlet_offset=setup.edge_offset + delta)).fits["newtonian"].params["eta"]
+    assert row["dlneta_dx_1_mm"] == pytest.approx(math.log(eta1 / eta0) / (delta * 1e3), rel=0.1)

@@ -33,12 +33,12 @@ def render_case(path: Path, keys: dict, fluid, look: Look, px_per_frame: float =
     """Render a case at a frame rate giving ~``px_per_frame`` at the entry, until the front leaves."""
     setup = build_setup(keys)
     K, n = fluid
-    v0 = float(front_velocity(setup.inlet_offset, setup.drive, K, n, setup.channel, setup.tubes))
+    v0 = float(front_velocity(setup.edge_offset, setup.drive, K, n, setup.channel, setup.tubes))
     fps = float(np.clip(round(v0 * look.px_per_m / px_per_frame), 20, 1000))
     t_enter = 15 / fps
-    x_end = setup.inlet_offset + look.width_px / look.px_per_m
+    x_end = setup.edge_offset + look.width_px / look.px_per_m
     t, x = filling_trace(setup, K, n, fps, 2000, t_enter)
     frames = min(int(np.argmax(x > x_end)) + 10 if np.any(x > x_end) else 2000, 2000)
     t, x = t[:frames], x[:frames]
-    truth = synthesize(path, t, x, look.with_(inlet_offset=setup.inlet_offset), fps)
+    truth = synthesize(path, t, x, look.with_(inlet_offset=setup.edge_offset), fps)
     return replace(setup, fps=fps), truth

@@ -88,7 +88,7 @@ def score(result: TrackResult | None, truth_px: np.ndarray, width_px: int, setup
     if err.size:
         out.update(rms_px=float(np.sqrt(np.mean(err**2))), bias_px=float(np.mean(err)),
                    max_err_px=float(np.max(np.abs(err))))
-    trace = FrontTrace(result.frame, result.frame / fps, setup.inlet_offset + result.x_px / px_per_m,
+    trace = FrontTrace(result.frame, result.frame / fps, setup.edge_offset + result.x_px / px_per_m,
                        result.x_err_px / px_per_m)
     try:
         est = analyze_trace(trace, setup).fits["newtonian"].params["eta"]
