@@ -47,6 +47,9 @@ MAX_SEGMENTS = 2000
 #: failed, its η or K not reported (below R² = 0.99 one is warned about; a trace within its noise is not refused)
 UNEXPLAINED_REFUSED = 0.1
 MISFIT_REFUSED = 3.0
+#: a reported fit whose residuals exceed this many times the positions' errors is warned about, whatever
+#: its R² (a front that pinned for a few frames, a dropped frame: R² 0.998–0.99994 and 50–280×)
+MISFIT_WARNED = 5.0
 #: n = m/(1 − m) of the front exponent is reported only where the tube's share of the resistance is below this
 EXPONENT_TUBE_SHARE = 0.1
 
@@ -135,6 +138,11 @@ def analyze_trace(trace: FrontTrace, setup: Setup) -> Rheology:
         notes.append(f"poor fit of the {fit.name} model to x(t) (R² = {fit.r_squared:.3f}): "
                      "check the setup (pressure, tube, geometry) and the tracked frame in report.png")
         log.warning(notes[-1])
+    elif not fit.failed and _misfit(fit, trace) > MISFIT_WARNED:
+        notes.append(f"warning: the {fit.name} fit misses the tracked front by {_misfit(fit, trace):.3g}× the "
+                     f"positions' errors (rms {np.sqrt(fit.mse) * 1e6:.3g} µm): x(t) departs from the model "
+                     "somewhere (a front that pinned or stalled, a dropped or repeated frame, a setup that does "
+                     "not hold over the window) and the stated uncertainties assume it holds: check x(t) in report.png")
     drop = channel_drop(setup, fit, inertia, trace)
     table = segment_table(segs, setup, fluid, n_split, n_err, drop)
     if len(table) >= 3:
@@ -174,12 +182,17 @@ def _front_fits(trace: FrontTrace, setup: Setup) -> tuple[dict[str, FitResult], 
 def _refused_if_poor(fit: FitResult, trace: FrontTrace) -> FitResult:
     """``fit``, failed where it explains too little of ``trace`` and misses it by more than its
     errors (:data:`UNEXPLAINED_REFUSED`, :data:`MISFIT_REFUSED`): a stalled or lost front, a wrong setup."""
-    misfit = float(np.sqrt(fit.mse) / np.median(trace.x_err)) if np.median(trace.x_err) > 0 else np.inf
-    if fit.failed or fit.r_squared >= 1.0 - UNEXPLAINED_REFUSED or misfit <= MISFIT_REFUSED:
+    if fit.failed or fit.r_squared >= 1.0 - UNEXPLAINED_REFUSED or _misfit(fit, trace) <= MISFIT_REFUSED:
         return fit
-    return replace(fit, failed=f"R² = {fit.r_squared:.3f}, below {1.0 - UNEXPLAINED_REFUSED:g}, residuals {misfit:.3g}× "
+    return replace(fit, failed=f"R² = {fit.r_squared:.3f}, below {1.0 - UNEXPLAINED_REFUSED:g}, residuals {_misfit(fit, trace):.3g}× "
                               "the positions' errors: the model does not describe the tracked x(t); check the "
                               "tracked front in report.png and the setup (pressure, tube, geometry)")
+
+
+def _misfit(fit: FitResult, trace: FrontTrace) -> float:
+    """The fit's rms residual over the positions' median error."""
+    err = float(np.median(trace.x_err))
+    return float(np.sqrt(fit.mse) / err) if err > 0 else np.inf
 
 
 def _model_checks(setup: Setup, trace: FrontTrace, fit: FitResult,

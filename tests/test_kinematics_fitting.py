@@ -242,3 +242,20 @@ def test_a_front_fit_that_does_not_describe_the_trace_is_failed_not_reported():
     assert fit.r_squared < 0.9 and "does not describe the tracked x(t)" in fit.failed
     assert "eta_Pa_s" not in trace_summary(rh)
     assert any("newtonian" in n and "R² = " in n and "its values are not reported" in n for n in rh.notes)
+
+
+def test_a_front_that_pinned_for_a_few_frames_is_warned_of_though_its_fit_looks_good():
+    """A front held for 6 of 80 frames, then on its way again: R² > 0.99, yet the fit misses it by
+    far more than the positions' errors, which a warning says; the same front unpinned gets none."""
+    from frontrheo.analysis import MISFIT_WARNED, analyze_trace
+    from frontrheo.config import Setup
+
+    setup = Setup(height=150e-6, width=1e-3, pressure=500.0, tubes=TUBE, front_model="quasi-steady")
+    t = np.arange(80) / 50.0
+    held = np.where(t < 0.8, t, np.maximum(t - 6 / 50.0, 0.8))  # frames 40–45 at the same place
+    for times, warned in ((t, False), (held, True)):
+        x = front_position(times, 500.0, 0.01, 1.0, setup.channel, TUBE, 0.5e-3)
+        rh = analyze_trace(trace(x, t, 1e-6), setup)
+        assert rh.model_fit.r_squared > 0.99
+        said = [n for n in rh.notes if "misses the tracked front by" in n]
+        assert bool(said) == warned and (not said or float(said[0].split("by ")[1].split("×")[0]) > MISFIT_WARNED)
