@@ -2,7 +2,8 @@
 
 :func:`row_edges` finds each row's edge by the area under its normalised step (unbiased
 for any symmetric blur), :func:`parabola_tip` the leading edge as the maximum of a robust
-parabola through the rows' edges, and :func:`with_scatter` floors the positions' errors
+parabola through the rows' edges (without walls, of the parabola less its linear term: a tilt
+not levelled away), and :func:`with_scatter` floors the positions' errors
 by the trace's own frame-to-frame scatter.
 """
 from __future__ import annotations
@@ -58,8 +59,9 @@ def with_scatter(frames, x: np.ndarray, err: np.ndarray) -> np.ndarray:
     return np.maximum(err, scatter)
 
 
-def parabola_tip(rows: np.ndarray, edges: np.ndarray, passes: int = 3):
-    """Maximum of a robust parabola edge(row) over the rows, with its standard error.
+def parabola_tip(rows: np.ndarray, edges: np.ndarray, passes: int = 3, untilted: bool = False):
+    """Maximum of a robust parabola edge(row) over the rows (``untilted``: of the parabola less
+    its linear term, a tilt across the rows that no walls levelled away), with its standard error.
 
     Least squares by the 3×3 normal equations, refitted without rows more than 3 MAD (at
     least 0.3 px) off, up to ``passes`` times. Returns (tip, stderr, mask of the rows used);
@@ -84,11 +86,16 @@ def parabola_tip(rows: np.ndarray, edges: np.ndarray, passes: int = 3):
         used, count = new, count_new
         coef, inverse = _normal_fit(A, edges, used)
     a, b, c = coef.tolist()
-    y_used = y[used]
-    y_lo, y_hi = float(y_used.min()), float(y_used.max())
-    candidates = [y_lo, y_hi] + ([-b / (2 * a)] if a < 0 and y_lo < -b / (2 * a) < y_hi else [])
-    y_tip = max(candidates, key=lambda yy: (a * yy + b) * yy + c)
-    a_tip = (y_tip * y_tip, y_tip, 1.0)
+    if untilted:  # a y² + c is largest at the middle (a < 0) or at the rows' farther end
+        y_used = y[used]
+        y_tip = 0.0 if a < 0 else max(abs(float(y_used.min())), abs(float(y_used.max())))
+        a_tip = (y_tip * y_tip, 0.0, 1.0)
+    else:
+        y_used = y[used]
+        y_lo, y_hi = float(y_used.min()), float(y_used.max())
+        candidates = [y_lo, y_hi] + ([-b / (2 * a)] if a < 0 and y_lo < -b / (2 * a) < y_hi else [])
+        y_tip = max(candidates, key=lambda yy: (a * yy + b) * yy + c)
+        a_tip = (y_tip * y_tip, y_tip, 1.0)
     res = edges[used] - A[used] @ coef
     sigma2 = float(res @ res) / max(count - 3, 1)
     variance = sum(a_tip[i] * inverse[i][j] * a_tip[j] for i in range(3) for j in range(3))

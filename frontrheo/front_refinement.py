@@ -50,7 +50,7 @@ class FrontRefinement:
             return None
         rows, edges = row_edges(sub[:, lo:hi].astype(np.float32) - bg[:, lo:hi], contrast, reach, self.group)
         edges += lo
-        tip, err, used = parabola_tip(rows, edges)
+        tip, err, used = parabola_tip(rows, edges, untilted=not self.band.found)
         if not np.isfinite(tip):
             return None
         self._keep_overlay(k, image, rows[used], edges[used], tip, direction)

@@ -3,7 +3,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from recordings import SMALL, make_recording, tracking_error
+from recordings import SMALL, WATER_150, make_recording, tracking_error
 from frontrheo.analysis import analyze_video
 from frontrheo.calibration import find_channel
 from frontrheo.errors import TrackingError
@@ -344,6 +344,16 @@ def test_where_the_walls_begin_is_found_to_a_pixel_and_an_electrode_across_them_
     img[:, 400:406] = 240.0  # an electrode across the chip
     band = find_channel(np.clip(img + rng.normal(0, 3, img.shape), 0, 255).astype(np.uint8))
     assert band.found and abs(band.start - 119.5) <= 1.0 and band.stop == 639.0
+
+
+def test_a_tilted_front_without_walls_is_read_without_the_tilts_lead(tmp_path):
+    """A strip tilted by 4° with no walls to level it by: the front's linear lead across the view
+    (tilt × half the height, 8 px here) is not read as its position (η was 3.1 % low, no tube)."""
+    setup = replace(WATER_150, tubes=(), pressure=300.0)
+    rec = make_recording(tmp_path / "strip.avi", setup=setup, frames=80,
+                         look=SMALL.with_(walls=False, tilt_deg=4.0, height_px=240))
+    a = analyze_video(rec.path, replace(setup, fps=rec.fps, scale=SMALL.px_per_m))
+    assert a.rheology.fits["newtonian"].params["eta"] == pytest.approx(1e-3, rel=0.01)
 
 
 @pytest.mark.parametrize("offset", [0.3e-3, 0.0, None])
