@@ -78,10 +78,11 @@ def analyze_video(path: str | Path, setup: Setup, settings: TrackerSettings | No
     try:
         track = track_front(frames, settings, band=look.band, progress=tick)
     except TrackingError as exc:
-        several = look.several_channels()
-        if several is None:
+        hint = None if "--liquid" in str(exc) else look.sign_hint(setup.liquid)
+        said = [s for s in (look.several_channels(), hint) if s]
+        if not said:
             raise
-        raise TrackingError(f"{several}; what was seen there: {exc}") from None
+        raise TrackingError(f"{'; '.join(said)}; what was seen there: {exc}") from None
     elapsed = time.perf_counter() - started
     number = np.asarray(source.numbers)[track.frame]  # frame numbers: a dropped frame leaves its gap
     t = number / fps

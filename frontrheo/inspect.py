@@ -57,7 +57,7 @@ def format_inspection(ins: Inspection, out: Path | None = None) -> str:
                              else "not found (the whole image is tracked)"),
              "  scale: " + (f"{ins.scale * 1e-3:.2f} px/mm ({ins.scale_source})" if ins.scale
                              else ins.scale_source)]
-    for said in (s.several_channels(), s.lines_not_walls()):
+    for said in (s.several_channels(), s.lines_not_walls(), s.sign_hint(ins.setup.liquid)):
         if said:
             lines.append(f"  {said}")
     if v.roi is not None:

@@ -39,6 +39,11 @@ SAMPLES = 12
 LEVEL_PX = 0.5
 #: the fewest rows beside the channel's walls searched for another channel's
 MIN_ROWS = 16
+#: a change of the other sign than the liquid's taken for a sign of the wrong --liquid: its band mean
+#: this many times the liquid sign's (on the project's and a reviewer's renders 3.2–63 where the liquid
+#: was given the wrong sign, 0.02–0.6 where right) and at least this many grey levels
+OTHER_SIGN_RATIO = 2.5
+OTHER_SIGN_MIN = 3.0
 
 
 @dataclass
@@ -56,6 +61,15 @@ class Survey:
     notes: list[str] = field(default_factory=list)
     other_channels: list[tuple[int, int]] = field(default_factory=list)  # wall pairs beside the band's (rows)
     not_walls: tuple[float, ...] = ()  # rows of lines along the channel the liquid covers on both sides
+    other_sign_grows: bool = False  # a change of the other sign than the liquid's grows far more
+
+    def sign_hint(self, liquid: str) -> str | None:
+        """What to tell a user whose liquid may have the other sign than ``liquid``, or None."""
+        if not self.other_sign_grows:
+            return None
+        other = "brighter" if liquid == "darker" else "darker"
+        return (f"a region {other} than the dry channel grows over the recording, far more than any {liquid} "
+                f"one: if that is the liquid, pass --liquid {other}")
 
     def lines_not_walls(self) -> str | None:
         """What to tell a user whose channel holds lines along it that were not taken for walls."""
@@ -108,13 +122,15 @@ def survey(source, warmup: int, liquid: str = "darker", direction: str = "auto",
         not_walls += crossed
         view, bg, band = _levelled(view, warm, sign, not_walls)
         samples = [(int(i), view(f)) for i, f in later]
-    direction_found, wet_until = _anchor(bg, band, samples, sign)
+    deltas = changes(bg, [s for _, s in samples], sign)
+    direction_found, wet_until = _anchor(bg, band, deltas)
     if direction in ("left-to-right", "right-to-left"):
         direction_found = direction
     elif direction in ("up", "down"):  # the quarter turn clockwise takes "up" to left-to-right
         direction_found = "left-to-right" if direction == "up" else "right-to-left"
     return Survey(view, band, bg, frames[0], direction_found, wet_until, samples, axis_source,
-                  other_channels=_other_channels(bg, band), not_walls=not_walls)
+                  other_channels=_other_channels(bg, band), not_walls=not_walls,
+                  other_sign_grows=_other_sign_grows(band, deltas))
 
 
 def _levelled(view: View, warm, sign: float, not_walls: tuple[float, ...] = ()) -> tuple[View, np.ndarray, ChannelBand]:
@@ -270,13 +286,24 @@ def _axis(view: View, warm, later, sign: float, direction: str) -> tuple[str, st
     return ("vertical" if best_v > best_h else "horizontal"), "growth of the wetted region"
 
 
-def _anchor(bg: np.ndarray, band: ChannelBand, samples, sign: float) -> tuple[str | None, float | None]:
+def _other_sign_grows(band: ChannelBand, deltas: list[np.ndarray]) -> bool:
+    """Whether a change of the other sign than the liquid's grows in the band far more than
+    the liquid's sign does (its mean over the band, the largest of the samples): the liquid
+    taken with the wrong sign (``--liquid``)."""
+    if not deltas:
+        return False
+    own = max(float(np.mean(np.clip(d[band.rows], 0, None))) for d in deltas)
+    other = max(float(np.mean(np.clip(-d[band.rows], 0, None))) for d in deltas)
+    return other > OTHER_SIGN_RATIO * own and other > OTHER_SIGN_MIN
+
+
+def _anchor(bg: np.ndarray, band: ChannelBand, deltas: list[np.ndarray]) -> tuple[str | None, float | None]:
     """The direction from the end the changed region is anchored at, and where a region
     wet from the start ends (None when the liquid starts at the frame's edge or the walls'
     beginning)."""
     rows = band.rows
     w = bg.shape[1]
-    profiles = [cv2.blur(d[rows], (5, 1)).mean(axis=0) for d in changes(bg, [s for _, s in samples], sign)]
+    profiles = [cv2.blur(d[rows], (5, 1)).mean(axis=0) for d in deltas]
     noise = _band_noise(bg, rows)
     for p in profiles:
         wet = _wet(p, noise)

@@ -378,3 +378,27 @@ def test_a_given_inlet_offset_holds_without_walls_though_the_front_is_in_view_at
     trace = a.rheology.trace
     err_px = (np.asarray(trace.x) - truth.set_index("frame").loc[np.asarray(trace.frame), "x_mm"].to_numpy() * 1e-3)
     assert abs(np.median(err_px) * SMALL.px_per_m) < 1.0
+
+
+def test_a_liquid_of_the_other_sign_than_given_is_named_in_a_refusal(tmp_path, monkeypatch):
+    """A brighter liquid analysed as the default darker one: the survey sees a brighter region grow
+    far more than any darker one, and a refusal that does not already say so names --liquid
+    brighter (a port in view had given only "the front never moves far enough"); a darker liquid,
+    or the brighter one given as such, gets no such word."""
+    import frontrheo.analysis as analysis
+    from frontrheo.survey import survey
+
+    bright = make_recording(tmp_path / "bright.avi", look=SMALL.with_(liquid=235.0), frames=40)
+    dark = make_recording(tmp_path / "dark.avi", frames=40)
+    warmup = TrackerSettings().warmup
+    assert "pass --liquid brighter" in survey(open_frames(bright.path), warmup).sign_hint("darker")
+    assert survey(open_frames(bright.path), warmup, liquid="brighter").sign_hint("brighter") is None
+    assert survey(open_frames(dark.path), warmup).sign_hint("darker") is None
+
+    def stalls(*args, **kwargs):
+        raise TrackingError("the front never moves far enough: the best candidate moved 2.1 px")
+
+    monkeypatch.setattr(analysis, "track_front", stalls)
+    with pytest.raises(TrackingError, match=r"^a region brighter than the dry channel grows .* pass --liquid "
+                                            r"brighter; what was seen there: the front never moves far enough"):
+        analyze_video(bright.path, replace(bright.setup, fps=bright.fps))
