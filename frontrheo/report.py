@@ -154,10 +154,8 @@ def plot_kymograph(ax, analysis: Analysis):
         ax.text(0.5, 0.5, "no kymograph", ha="center", va="center", transform=ax.transAxes)
         ax.set_axis_off()
         return
-    first = track.kymograph_start
     w = track.width_px
-    ax.imshow(kymo, cmap="gray", aspect="auto", interpolation="nearest",
-              extent=(-0.5, w - 0.5, first + len(kymo) - 0.5, first - 0.5))
+    ax.imshow(kymo, cmap="gray", aspect="auto", interpolation="nearest", extent=(-0.5, w - 0.5, len(kymo) - 0.5, -0.5))
     u = track.x_px - 0.5 if track.direction == "left-to-right" else w - 0.5 - track.x_px
     ax.plot(u, track.frame, "r-", lw=0.8, label="tracked front")
     ax.set(xlabel="u along the channel [px]", ylabel="frame", title="kymograph: band mean grey level")

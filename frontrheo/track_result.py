@@ -42,8 +42,7 @@ class TrackResult:
     overlay: Overlay | None = field(default=None, repr=False)
     inlet_px: float | None = None
     inlet_source: str = "image edge"
-    kymograph: np.ndarray | None = field(default=None, repr=False)  # frames × u, band mean grey level
-    kymograph_start: int = 0  # the frame of the kymograph's first row
+    kymograph: np.ndarray | None = field(default=None, repr=False)  # frames × u from frame 0, band mean grey level
     rows_per_edge: int = 1
 
 
@@ -72,7 +71,7 @@ def filling_positions(x: list[float], s: TrackerSettings, band: ChannelBand, dir
                       f"the channel (if the liquid looks {other} than the dry channel, pass --liquid {other})",
                       band, direction, s.axis)
     if not x:
-        raise refusal(f"no front found in view after the first {s.warmup} warm-up frames", band, direction, s.axis)
+        raise refusal("no front found in view", band, direction, s.axis)
     x = np.asarray(x)
     need = max(10.0, s.min_travel * width)
     travel = float(np.ptp(x))

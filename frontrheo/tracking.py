@@ -94,6 +94,7 @@ class _Tracker:
         self.err: list[float] = []
         self.end_reason = "end of recording"
         self.kymo: list[np.ndarray] = []
+        self.held: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []  # the warm-up's frames
 
     def step(self, k: int, image: np.ndarray) -> bool:
         """Process frame ``k``; False once the trace has ended."""
@@ -106,9 +107,19 @@ class _Tracker:
         small, sub = dry.levelled(small, sub, front)
         if k < s.warmup:
             dry.add(small, sub)
+            self.held.append((k, small, sub.copy(), image.copy()))
             return True
         if not dry.learnt:
             dry.learn()
+            held, self.held = self.held, []
+            for j, small_j, sub_j, image_j in held:  # the warm-up, tracked against the background it taught
+                if not self._detect(j, small_j, sub_j, image_j):
+                    return False
+        return self._detect(k, small, sub, image)
+
+    def _detect(self, k: int, small: np.ndarray, sub: np.ndarray, image: np.ndarray) -> bool:
+        """The front in frame ``k`` (its levelled binned band ``small`` and band ``sub``)."""
+        s, front, dry = self.s, self.front, self.dry
         self.kymo.append(small.mean(axis=0).astype(np.uint8))
         mask = bridged(dry.foreground(small), s.downscale)
         signed = s.sign * (small.astype(np.float32) - dry.small)
@@ -153,4 +164,4 @@ class _Tracker:
         return TrackResult(np.asarray(self.frames), x, with_scatter(self.frames, x, np.asarray(self.err)),
                            front.direction, self.band, frames_read, self.end_reason, self.w,
                            self.refinement.overlay, self.inlet.px, self.inlet.source or "image edge", kymo,
-                           self.s.warmup, self.refinement.group)
+                           self.refinement.group)
