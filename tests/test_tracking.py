@@ -402,3 +402,13 @@ def test_a_liquid_of_the_other_sign_than_given_is_named_in_a_refusal(tmp_path, m
     with pytest.raises(TrackingError, match=r"^a region brighter than the dry channel grows .* pass --liquid "
                                             r"brighter; what was seen there: the front never moves far enough"):
         analyze_video(bright.path, replace(bright.setup, fps=bright.fps))
+
+
+def test_a_front_entering_during_the_warm_up_is_tracked_from_its_first_frames(tmp_path):
+    """The front enters at the second frame: the warm-up frames are tracked once they have taught
+    the dry channel, not lost (the trace began at frame 10)."""
+    rec = make_recording(tmp_path / "early.avi", setup=replace(WATER_150, inlet_offset=0.0), t_enter=0.002, frames=40)
+    r = track(rec.path)
+    assert r.frame[0] < TrackerSettings().warmup // 2
+    assert tracking_error(rec.truth, r.frame, r.x_px)[0] < 0.5
+    assert len(r.kymograph) == 40  # one row per frame read, from frame 0
