@@ -139,8 +139,8 @@ def analyze_trace(trace: FrontTrace, setup: Setup) -> Rheology:
         notes.append(f"poor fit of the {fit.name} model to x(t) (R² = {fit.r_squared:.3f}): "
                      "check the setup (pressure, tube, geometry) and the tracked frame in report.png")
         log.warning(notes[-1])
-    elif not fit.failed and _misfit(fit, trace) > MISFIT_WARNED:
-        notes.append(f"warning: the {fit.name} fit misses the tracked front by {_misfit(fit, trace):.3g}× the "
+    elif not fit.failed and (misfit := _misfit(fit, trace)) > MISFIT_WARNED:
+        notes.append(f"warning: the {fit.name} fit misses the tracked front by {misfit:.3g}× the "
                      f"positions' errors (rms {np.sqrt(fit.mse) * 1e6:.3g} µm): x(t) departs from the model "
                      "somewhere (a front that pinned or stalled, a dropped or repeated frame, a setup that does "
                      "not hold over the window) and the stated uncertainties assume it holds: check x(t) in report.png")
@@ -183,9 +183,9 @@ def _front_fits(trace: FrontTrace, setup: Setup) -> tuple[dict[str, FitResult], 
 def _refused_if_poor(fit: FitResult, trace: FrontTrace) -> FitResult:
     """``fit``, failed where it explains too little of ``trace`` and misses it by more than its
     errors (:data:`UNEXPLAINED_REFUSED`, :data:`MISFIT_REFUSED`): a stalled or lost front, a wrong setup."""
-    if fit.failed or fit.r_squared >= 1.0 - UNEXPLAINED_REFUSED or _misfit(fit, trace) <= MISFIT_REFUSED:
+    if fit.failed or fit.r_squared >= 1.0 - UNEXPLAINED_REFUSED or (misfit := _misfit(fit, trace)) <= MISFIT_REFUSED:
         return fit
-    return replace(fit, failed=f"R² = {fit.r_squared:.3f}, below {1.0 - UNEXPLAINED_REFUSED:g}, residuals {_misfit(fit, trace):.3g}× "
+    return replace(fit, failed=f"R² = {fit.r_squared:.3f}, below {1.0 - UNEXPLAINED_REFUSED:g}, residuals {misfit:.3g}× "
                               "the positions' errors: the model does not describe the tracked x(t); check the "
                               "tracked front in report.png and the setup (pressure, tube, geometry)")
 
